@@ -1,0 +1,42 @@
+# Makefile — the front door: make, make run, make test, make bench, make asan. CMake does the building.
+BOARD     ?= host-sim
+BUILD_DIR ?= build
+ASAN_DIR  ?= build-asan
+JOBS      ?= $(shell nproc 2>/dev/null || echo 2)
+WERROR    ?= ON
+CMAKE_ARGS ?=
+
+.PHONY: all deps configure build run test asan bench lint clean
+
+all: build
+
+deps:
+	@ci/deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHC_BOARD=$(BOARD) -DHC_WERROR=$(WERROR) $(CMAKE_ARGS) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+run: build
+	exec $(BUILD_DIR)/headcount run --board board/$(BOARD) $(ARGS)
+
+test: build
+	ci/check_firmware_includes.sh
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS) --timeout 900
+
+asan: deps
+	@cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DHC_BOARD=$(BOARD) -DHC_WERROR=$(WERROR) -DHC_SANITIZE=ON -DHC_BUILD_BENCH=OFF $(CMAKE_ARGS) >/dev/null
+	@cmake --build $(ASAN_DIR) -j $(JOBS) --target hc_unit_tests headcount
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j $(JOBS) -L unit -LE alloc --timeout 900
+
+bench: build
+	@ci/bench.sh $(BUILD_DIR)
+
+lint:
+	ci/check_firmware_includes.sh
+
+clean:
+	rm -rf $(BUILD_DIR) $(ASAN_DIR)

@@ -1,0 +1,130 @@
+// firmware/pipeline.hpp — one frame in, tracks, crossing events and zone occupancy out.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include "firmware/capacity.hpp"
+#include "firmware/image.hpp"
+
+namespace hc::fw {
+
+struct Vec3Mm {
+  std::int32_t x_mm = 0;  // camera frame of the paper: x right, y down, z along the optical axis
+  std::int32_t y_mm = 0;
+  std::int32_t z_mm = 0;
+};
+
+inline constexpr int kNameCapacity = 24;  // bytes incl. terminator; longer names are rejected by config
+
+// A count line: the vertical "curtain" over the 3D segment p0-p1 in the camera frame.
+// `in` is the side that `in_side` points to.
+struct CountLineDef {
+  char name[kNameCapacity] = {};
+  Vec3Mm p0, p1;
+  Vec3Mm in_side;                  // a point on the "in" side of the line
+  std::int32_t hysteresis_mm = 300;  // a track must be this far past the line to count
+  std::int32_t min_height_mm = 0;    // tracks shorter than this are not counted (0 = off)
+};
+
+// An occupancy zone: an axis-aligned box in the camera frame.
+struct ZoneDef {
+  char name[kNameCapacity] = {};
+  Vec3Mm min, max;
+};
+
+// Configuration-time parameters (floating point allowed here; init() converts to fixed point).
+struct PipelineConfig {
+  int width = 0, height = 0;
+  int channels = 3;            // 3 = RGB8, 1 = gray8
+  double focal_px = 0, cx_px = 0, cy_px = 0, baseline_mm = 0, fps = 30;
+  int max_disparity = hc::cap::kMaxDisparity;
+  int n_lines = 0;
+  CountLineDef lines[hc::cap::kMaxLines];
+  int n_zones = 0;
+  ZoneDef zones[hc::cap::kMaxZones];
+  // Stage parameters: the vision stages own their meaning (see docs/config.md, vision.*).
+  struct {
+    bool shadow_enabled = true;
+    double shadow_alpha = 0.4, shadow_beta = 0.4, shadow_gamma = 2.0, shadow_threshold = 0.5;
+    double bg_learn_s = 2.0;        // initial learning time
+    double bg_rate = 0.02;          // background update rate where the pixel is background
+    double bg_rate_fg = 0.001;      // update rate elsewhere
+    int stereo_window = 7;          // block size, pixels (odd)
+    int stereo_uniqueness_pct = 10;
+    int stereo_lr_tolerance_px = 1;
+    int label_disparity_step_q4 = 16;  // neighbours join when disparities differ by at most this
+    int min_region_px = 40;
+    double person_min_height_mm = 900, person_max_height_mm = 2300;
+    double person_min_width_mm = 250, person_max_width_mm = 1500;
+    int track_birth_hits = 3, track_death_misses = 10;
+    double track_gate = 3.0;        // Mahalanobis gate, sigmas
+  } vision;
+};
+
+struct FrameIn {
+  ImageView<const std::uint8_t> left;   // rectified, `channels` interleaved bytes per pixel
+  ImageView<const std::uint8_t> right;
+  std::uint64_t timestamp_us = 0;
+};
+
+struct TrackReport {
+  std::uint32_t id = 0;
+  Vec3Mm pos;                     // centre of gravity, camera frame
+  std::int32_t height_mm = 0;     // 3D height of the person's region
+  std::int16_t u_px = 0, v_px = 0;  // projected centre of gravity
+  std::int32_t disparity_q4 = 0;
+  bool confirmed = false;
+};
+
+enum class Direction : std::uint8_t { in = 0, out = 1 };
+
+struct CrossingEvent {
+  std::uint8_t line = 0;  // index into PipelineConfig::lines
+  Direction direction = Direction::in;
+  std::uint32_t track_id = 0;
+};
+
+inline constexpr int kMaxEventsPerFrame = 2 * hc::cap::kMaxTracks;  // each track crosses at most two lines a frame
+
+struct StageTimes {
+  std::uint32_t background_us = 0, shadow_us = 0, stereo_us = 0, label_us = 0, track_us = 0, count_us = 0;
+};
+
+struct PipelineOutput {
+  std::uint32_t frame = 0;            // frames processed since init
+  int n_tracks = 0;                   // rows used in `tracks` (confirmed and tentative)
+  TrackReport tracks[hc::cap::kMaxTracks];
+  int people_tracked = 0;             // confirmed tracks
+  int n_events = 0;                   // crossings in this frame; never more than kMaxEventsPerFrame
+  CrossingEvent events[kMaxEventsPerFrame];
+  int n_zones = 0;
+  std::uint16_t zone_occupancy[hc::cap::kMaxZones] = {};
+  bool background_learning = false;
+  std::uint32_t foreground_px = 0;
+  std::uint32_t dropped_measurements = 0;  // candidates beyond kMaxMeasurements this frame
+  StageTimes times;                   // filled only when a clock is provided to step()
+};
+
+enum class PipelineStatus : std::uint8_t { ok = 0, bad_geometry, too_large, bad_parameter };
+
+class PipelineImpl;
+
+// Thread safety: one thread. init() allocates the stage storage once (its size fixed at compile
+// time by the board's capacities); step() never allocates.
+class Pipeline {
+ public:
+  Pipeline();
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+  [[nodiscard]] PipelineStatus init(const PipelineConfig& cfg);
+  // now_us: optional monotonic clock for per-stage times (nullptr = no timing).
+  void step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_us)() = nullptr);
+  void relearn_background();
+  void reset_tracks();  // after a camera reconnect: tracks restart, counts are the app's
+  const PipelineConfig& config() const;
+
+ private:
+  std::unique_ptr<PipelineImpl> impl_;
+};
+
+}  // namespace hc::fw

@@ -1,0 +1,104 @@
+// tests/alloc/steady_state_test.cpp — proves the appliance's steady-state loop allocates nothing.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "appliance.hpp"
+#include "cli.hpp"
+
+namespace {
+
+using hc::test::arm_allocation_counter;
+using hc::test::disarm_allocation_counter;
+
+// The guard must be able to fail: it sees a deliberate allocation of each kind.
+TEST(AllocationGuard, CatchesDeliberateAllocations) {
+  arm_allocation_counter();
+  auto* p = new int(42);
+  asm volatile("" : : "g"(p) : "memory");
+  std::size_t after_new = disarm_allocation_counter();
+  delete p;
+  EXPECT_GE(after_new, 1u);
+
+  arm_allocation_counter();
+  void* m = std::malloc(64);
+  asm volatile("" : : "g"(m) : "memory");  // keep the compiler from eliding the pair
+  std::size_t after_malloc = disarm_allocation_counter();
+  std::free(m);
+  EXPECT_GE(after_malloc, 1u);
+
+  arm_allocation_counter();
+  std::vector<int> v;
+  v.push_back(1);  // a container growing is an allocation too
+  std::size_t after_vector = disarm_allocation_counter();
+  EXPECT_GE(after_vector, 1u);
+
+  arm_allocation_counter();
+  std::string s(100, 'x');  // beyond the small-string buffer
+  std::size_t after_string = disarm_allocation_counter();
+  EXPECT_GE(after_string, 1u);
+}
+
+TEST(AllocationGuard, QuietCodeCountsZero) {
+  arm_allocation_counter();
+  volatile int x = 0;
+  for (int i = 0; i < 1000; ++i) x = x + i;
+  EXPECT_EQ(disarm_allocation_counter(), 0u);
+}
+
+std::unique_ptr<hc::app::Appliance> start(const std::vector<std::string>& extra) {
+  hc::app::Config cfg;
+  std::string err;
+  std::vector<std::string> sets = {"camera.fps=0", "status.enabled=false"};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  bool ok = hc::app::load_layered_config(std::string(HC_SOURCE_DIR) + "/board/host-sim", "", sets, cfg, err);
+  EXPECT_TRUE(ok) << err;
+  auto app = std::make_unique<hc::app::Appliance>();
+  ok = app->init(cfg, err);
+  EXPECT_TRUE(ok) << err;
+  if (!ok) return nullptr;
+  return app;
+}
+
+// The board's own camera (host-sim) and the whole pipeline: 1,000 frames after warm-up, zero
+// allocations on the vision thread.
+TEST(SteadyState, ApplianceLoopAllocatesNothing) {
+  auto app = start({});
+  ASSERT_TRUE(app);
+  for (int i = 0; i < 50; ++i) ASSERT_NE(app->step(), hc::app::StepResult::end_of_stream);
+  arm_allocation_counter();
+  int frames = 0;
+  for (int i = 0; i < 1000; ++i) frames += app->step() == hc::app::StepResult::frame;
+  std::size_t n = disarm_allocation_counter();
+  EXPECT_EQ(frames, 1000);
+  EXPECT_EQ(n, 0u) << "allocations in 1,000 steady-state frames";
+  app->shutdown();
+}
+
+// The same at 320x240, where frames are cheap enough to compare peak RSS after 1,000 and 10,000.
+TEST(SteadyState, PeakRssFlatFrom1000To10000Frames) {
+  auto app = start({"camera.width=320", "camera.height=240", "camera.focal_px=256.75", "camera.cx=159.5",
+                    "camera.cy=119.5", "run.max_disparity=32"});
+  ASSERT_TRUE(app);
+  for (int i = 0; i < 1000; ++i) app->step();
+  const std::uint64_t rss_1000 = hc::app::peak_rss_kb();
+  arm_allocation_counter();
+  for (int i = 0; i < 9000; ++i) app->step();
+  std::size_t n = disarm_allocation_counter();
+  const std::uint64_t rss_10000 = hc::app::peak_rss_kb();
+  EXPECT_EQ(n, 0u);
+  EXPECT_EQ(rss_1000, rss_10000) << "peak RSS grew between frame 1,000 and 10,000";
+  EXPECT_EQ(app->snapshot().frames, 10000u);
+  app->shutdown();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
