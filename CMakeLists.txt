@@ -10,6 +10,12 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 
+find_program(HC_CCACHE ccache)
+if(HC_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HC_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${HC_CCACHE})
+endif()
+
 set(HC_BOARD "host-sim" CACHE STRING "board folder under board/ whose compile-time profile sizes the buffers")
 option(HC_WERROR "treat warnings as errors" OFF)
 option(HC_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)

@@ -3,33 +3,15 @@
 #include <cstdint>
 #include <memory>
 #include "firmware/capacity.hpp"
+#include "firmware/background.hpp"
+#include "firmware/counting.hpp"
 #include "firmware/image.hpp"
+#include "firmware/labeling.hpp"
+#include "firmware/shadow.hpp"
+#include "firmware/stereo.hpp"
+#include "firmware/tracker.hpp"
 
 namespace hc::fw {
-
-struct Vec3Mm {
-  std::int32_t x_mm = 0;  // camera frame of the paper: x right, y down, z along the optical axis
-  std::int32_t y_mm = 0;
-  std::int32_t z_mm = 0;
-};
-
-inline constexpr int kNameCapacity = 24;  // bytes incl. terminator; longer names are rejected by config
-
-// A count line: the vertical "curtain" over the 3D segment p0-p1 in the camera frame.
-// `in` is the side that `in_side` points to.
-struct CountLineDef {
-  char name[kNameCapacity] = {};
-  Vec3Mm p0, p1;
-  Vec3Mm in_side;                  // a point on the "in" side of the line
-  std::int32_t hysteresis_mm = 300;  // a track must be this far past the line to count
-  std::int32_t min_height_mm = 0;    // tracks shorter than this are not counted (0 = off)
-};
-
-// An occupancy zone: an axis-aligned box in the camera frame.
-struct ZoneDef {
-  char name[kNameCapacity] = {};
-  Vec3Mm min, max;
-};
 
 // Configuration-time parameters (floating point allowed here; init() converts to fixed point).
 struct PipelineConfig {
@@ -41,23 +23,12 @@ struct PipelineConfig {
   CountLineDef lines[hc::cap::kMaxLines];
   int n_zones = 0;
   ZoneDef zones[hc::cap::kMaxZones];
-  // Stage parameters: the vision stages own their meaning (see docs/config.md, vision.*).
-  struct {
-    bool shadow_enabled = true;
-    double shadow_alpha = 0.4, shadow_beta = 0.4, shadow_gamma = 2.0, shadow_threshold = 0.5;
-    double bg_learn_s = 2.0;        // initial learning time
-    double bg_rate = 0.02;          // background update rate where the pixel is background
-    double bg_rate_fg = 0.001;      // update rate elsewhere
-    int stereo_window = 7;          // block size, pixels (odd)
-    int stereo_uniqueness_pct = 10;
-    int stereo_lr_tolerance_px = 1;
-    int label_disparity_step_q4 = 16;  // neighbours join when disparities differ by at most this
-    int min_region_px = 40;
-    double person_min_height_mm = 900, person_max_height_mm = 2300;
-    double person_min_width_mm = 250, person_max_width_mm = 1500;
-    int track_birth_hits = 3, track_death_misses = 10;
-    double track_gate = 3.0;        // Mahalanobis gate, sigmas
-  } vision;
+  // Stage parameters (each stage's header documents them; docs/config.md maps keys to them).
+  BackgroundParams background;
+  ShadowParams shadow;
+  StereoParams stereo;
+  LabelParams label;
+  TrackParams track;
 };
 
 struct FrameIn {
