@@ -1,15 +1,21 @@
 #!/usr/bin/env bash
-# ci/bench.sh BUILD_DIR — runs every benchmark; figures are ratios against peers measured in the same run.
+# ci/bench.sh BUILD_DIR — runs every benchmark binary (tests/bench/bench_*.cpp) and script (ci/bench.d/*.sh).
+# Figures are ratios against peers measured in the same run, never absolute pass/fail timings.
 set -u
 build=${1:-build}
 status=0
-if [ -x "$build/tests/bench/hc_bench" ]; then
-  "$build/tests/bench/hc_bench" || status=1
-else
-  echo "bench: $build/tests/bench/hc_bench not built (needs OpenCV calib3d/video)"; status=1
-fi
+found=0
+for b in "$build"/tests/bench/hc_bench_*; do
+  [ -x "$b" ] || continue
+  found=1
+  echo "== $(basename "$b")"
+  "$b" || status=1
+done
 for b in ci/bench.d/*.sh; do
   [ -e "$b" ] || continue
-  echo "== $b"; bash "$b" "$build" || status=1
+  found=1
+  echo "== $b"
+  bash "$b" "$build" || status=1
 done
+[ $found -eq 1 ] || { echo "bench: no benchmarks built in $build"; status=1; }
 exit $status
