@@ -17,6 +17,7 @@ int cmd_segment(int argc, char** argv);    // cmd_segment.cpp
 int cmd_eval(int argc, char** argv);       // cmd_eval.cpp
 int cmd_record(int argc, char** argv);     // cmd_record.cpp
 int cmd_decode(int argc, char** argv);     // cmd_decode.cpp
+int cmd_keys(int argc, char** argv);       // cmd_keys.cpp
 
 inline constexpr Command kCommands[] = {
     {"run", cmd_run, "run the appliance on a board: camera -> counts -> Modbus/GPIO/console"},
@@ -27,6 +28,7 @@ inline constexpr Command kCommands[] = {
     {"eval", cmd_eval, "score a replay against its ground truth"},
     {"record", cmd_record, "record frames from a board's camera into the replay format"},
     {"decode", cmd_decode, "turn a raw camera capture dump into the replay format"},
+    {"keys", cmd_keys, "list every configuration key (docs/config.md is generated from it)"},
 };
 
 }  // namespace hc::app
