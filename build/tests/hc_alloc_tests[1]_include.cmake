@@ -1,5 +1,0 @@
-if(EXISTS "/work/main/build/tests/hc_alloc_tests[1]_tests.cmake")
-  include("/work/main/build/tests/hc_alloc_tests[1]_tests.cmake")
-else()
-  add_test(hc_alloc_tests_NOT_BUILT hc_alloc_tests_NOT_BUILT)
-endif()
