@@ -57,15 +57,23 @@ bool Appliance::init(const Config& cfg, std::string& err, std::unique_ptr<hal::S
   if (!watchdog_) return false;
   timeout_ms_ = static_cast<std::uint32_t>(cfg_->get_int("camera.timeout_ms"));
 
+  // A camera that is absent at power-up is a fault, not a reason to refuse to start: the
+  // appliance comes up with the camera-fault bit set (Modbus, relay, console) and keeps reopening.
+  // Anything else wrong with it (bad format, bad arguments) is a configuration error.
   hal::Status s = camera_->open();
-  if (s != hal::Status::ok) {
+  const bool absent = s == hal::Status::no_device || s == hal::Status::io_error || s == hal::Status::timeout;
+  if (s != hal::Status::ok && !absent) {
     err = std::string("camera '") + camera_->name() + "': open failed: " + hal::to_string(s);
     return false;
   }
-  camera_open_ = true;
-  s = camera_->info(cam_info_);
-  if (s != hal::Status::ok) {
-    err = std::string("camera '") + camera_->name() + "': no geometry: " + hal::to_string(s);
+  camera_open_ = s == hal::Status::ok;
+  hal::Status si = camera_->info(cam_info_);
+  if (si != hal::Status::ok && !camera_open_) {
+    cam_info_ = camera_info_from_config(*cfg_);  // the geometry the board says until the camera appears
+    si = hal::Status::ok;
+  }
+  if (si != hal::Status::ok) {
+    err = std::string("camera '") + camera_->name() + "': no geometry: " + hal::to_string(si);
     return false;
   }
   if (cam_info_.width > hc::cap::kMaxWidth || cam_info_.height > hc::cap::kMaxHeight) {
@@ -111,12 +119,22 @@ bool Appliance::init(const Config& cfg, std::string& err, std::unique_ptr<hal::S
   }
   set_status_bit(kStatusRunning, true);
   log_.add(start_us_, 'I', "started: camera %s %ux%u", camera_->name(), cam_info_.width, cam_info_.height);
+  if (!camera_open_) {
+    set_status_bit(kStatusCameraFault, true);
+    ++faults_.camera_disconnects;
+    backoff_ms_ = kMinBackoffMs;
+    reopen_at_us_ = start_us_ + static_cast<std::uint64_t>(backoff_ms_) * 1000u;
+    log_.add(start_us_, 'E', "camera fault: %s at start; reopening with backoff", hal::to_string(s));
+  }
   publish(start_us_);
   return true;
 }
 
 void Appliance::handle_camera_error(hal::Status s, std::uint64_t now_us) {
-  const bool stalled = now_us - last_frame_us_ > static_cast<std::uint64_t>(timeout_ms_) * 1000u;
+  // Stalled once waiting one more grab slice would pass camera.timeout_ms: a stall is then
+  // reported within camera.timeout_ms of the last frame, not a slice later.
+  const bool stalled =
+      now_us - last_frame_us_ + kGrabSliceMs * 1000u > static_cast<std::uint64_t>(timeout_ms_) * 1000u;
   if (s == hal::Status::timeout && !stalled) return;
   if (!(status_bits_.load() & kStatusCameraFault)) {
     set_status_bit(kStatusCameraFault, true);
@@ -135,7 +153,18 @@ void Appliance::handle_camera_error(hal::Status s, std::uint64_t now_us) {
     camera_->close();
     camera_open_ = false;
     ++faults_.camera_reopens;
-    if (camera_->open() == hal::Status::ok) camera_open_ = true;
+    if (camera_->open() == hal::Status::ok) {
+      hal::CameraInfo now_info;
+      if (camera_->info(now_info) == hal::Status::ok &&
+          (now_info.width != cam_info_.width || now_info.height != cam_info_.height || now_info.format != cam_info_.format)) {
+        // The pipeline's buffers were set up for another geometry: keep the fault, say why.
+        log_.add(now_us, 'E', "camera reopened at %ux%u, expected %ux%u: check camera.width/height", now_info.width,
+                 now_info.height, cam_info_.width, cam_info_.height);
+        camera_->close();
+      } else {
+        camera_open_ = true;
+      }
+    }
     reopen_at_us_ = now_us + static_cast<std::uint64_t>(backoff_ms_) * 1000u;
     backoff_ms_ = backoff_ms_ * 2 > kMaxBackoffMs ? kMaxBackoffMs : backoff_ms_ * 2;
   }

@@ -67,7 +67,16 @@ const std::vector<std::string>& Args::all(const std::string& name) const {
 bool load_layered_config(const std::string& board_dir, const std::string& site_file,
                          const std::vector<std::string>& sets, Config& cfg, std::string& err) {
   if (!board_dir.empty() && !cfg.load_file(board_dir + "/board.conf", err)) return false;
-  if (!site_file.empty() && !cfg.load_file(site_file, err)) return false;
+  if (!site_file.empty()) {
+    if (!cfg.load_file(site_file, err)) return false;
+  } else if (!board_dir.empty()) {
+    // The board's default site file; a --set board.site_conf=... (even empty) decides it too.
+    std::string site = cfg.get_str("board.site_conf");
+    for (const auto& a : sets) {
+      if (a.rfind("board.site_conf=", 0) == 0) site = a.substr(16);
+    }
+    if (!site.empty() && !cfg.load_file(site[0] == '/' ? site : board_dir + "/" + site, err)) return false;
+  }
   for (const auto& s : sets) {
     if (!cfg.set_assignment(s, "--set", err)) return false;
   }

@@ -34,7 +34,8 @@ class Args {
   bool help_ = false;
 };
 
-// board DIR/board.conf, then the optional site file, then each --set key=value; then validate.
+// board DIR/board.conf, then the site file (or, without one, the board's board.site_conf), then
+// each --set key=value; then validate.
 bool load_layered_config(const std::string& board_dir, const std::string& site_file,
                          const std::vector<std::string>& sets, Config& cfg, std::string& err);
 

@@ -1,6 +1,8 @@
 // app/drivers_factory.cpp — builds the HAL backends a configuration selects.
 #include "drivers_factory.hpp"
 
+#include "factory_camera.hpp"
+
 #include "linux/watchdogs.hpp"
 #include "null/null_backends.hpp"
 #include "pattern/pattern_camera.hpp"
@@ -22,10 +24,14 @@ hal::CameraInfo camera_info_from_config(const Config& cfg) {
 
 std::unique_ptr<hal::StereoCamera> make_camera(const Config& cfg, hal::Clock& clock, std::string& err) {
   const std::string& d = cfg.get_str("camera.driver");
-  if (d == "pattern") return std::make_unique<drivers::PatternCamera>(camera_info_from_config(cfg), clock);
-  if (d == "null") return std::make_unique<drivers::NullCamera>();
-  if (d == "sim") return make_sim_camera(cfg, clock, err);
-  if (d == "replay") return make_replay_camera(cfg, clock, err);
+  // The real-camera factories apply the camera.* wrappers themselves; these get them here.
+  auto wrapped = [&](std::unique_ptr<hal::StereoCamera> cam) {
+    return cam ? wrap_camera(std::move(cam), cfg, clock, err) : nullptr;
+  };
+  if (d == "pattern") return wrapped(std::make_unique<drivers::PatternCamera>(camera_info_from_config(cfg), clock));
+  if (d == "null") return wrapped(std::make_unique<drivers::NullCamera>());
+  if (d == "sim") return wrapped(make_sim_camera(cfg, clock, err));
+  if (d == "replay") return wrapped(make_replay_camera(cfg, clock, err));
   if (d == "dc1394") return make_dc1394_camera(cfg, clock, err);
   if (d == "v4l2") return make_v4l2_camera(cfg, clock, err);
   err = "camera.driver '" + d + "' is not known";

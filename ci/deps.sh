@@ -6,7 +6,7 @@ PKGS=(build-essential cmake ninja-build pkg-config
       libopencv-core-dev libopencv-imgproc-dev libopencv-calib3d-dev libopencv-video-dev libopencv-imgcodecs-dev
       libusb-1.0-0-dev libdc1394-dev libpng-dev
       googletest libgtest-dev
-      mbpoll python3-pymodbus socat valgrind ccache clang libclang-rt-14-dev procps python3)
+      mbpoll python3-pymodbus python3-serial-asyncio socat valgrind ccache clang libclang-rt-14-dev procps python3)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,13 +1,316 @@
-// app/commands/cmd_eval.cpp — `headcount eval` (not yet built: its issue fills this file).
+// app/commands/cmd_eval.cpp — `headcount eval DIR`: runs the pipeline on a replay and scores it against DIR/truth.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
 
+#include "cli.hpp"
 #include "commands/commands.hpp"
+#include "commands/replay_run.hpp"
+#include "firmware/assignment.hpp"
+#include "replay/replay_truth.hpp"
 
 namespace hc::app {
 
-int cmd_eval(int, char**) {
-  std::fprintf(stderr, "headcount eval: not part of this build yet\n");
-  return 2;
+static const char kEvalHelp[] =
+    "usage: headcount eval DIR [--config FILE] [--set key=value ...] [--board DIR] [--json OUT]\n"
+    "                          [--every N] [--match-mm MM]\n"
+    "\n"
+    "Runs the whole pipeline on the replay directory DIR itself (the same configuration layers as\n"
+    "`headcount replay`) and compares it with DIR/truth (docs/replay-format.md). Prints:\n"
+    "  count accuracy per line and direction  1 - |counted - true| / true (1 when both are 0)\n"
+    "  MOTA, IDF1, ID switches                confirmed tracks vs visible truth people, matched per\n"
+    "                                         frame by 3D distance <= --match-mm (default 500)\n"
+    "  3D position error by distance band     matched pairs, by the true distance z (1 m bands)\n"
+    "  shadow F-measure                       left labels vs truth/shadow (CDnet 0/50/255)\n"
+    "  disparity error                        vs truth/disparity where both have a disparity\n"
+    "Images are compared every --every N frames (default 5) after the background has learned.\n"
+    "  --json OUT   the same figures, machine-readable\n"
+    "\n"
+    "Exit status: 0 scored, 1 on a read/config error, 2 on a usage error.\n";
+
+namespace {
+
+struct Hyp {
+  std::uint32_t id;
+  double x, y, z;
+};
+
+constexpr int kMaxEvalRows = 128, kMaxEvalCols = 256;
+constexpr int kMaxIdRows = 512, kMaxIdCols = 1024;
+
+struct Band {
+  long n = 0;
+  double sum_err = 0, sum_z = 0;
+};
+
+double acc(long truth, long got) {
+  if (truth == 0) return got == 0 ? 1.0 : 0.0;
+  return std::max(0.0, 1.0 - std::fabs(static_cast<double>(got - truth)) / static_cast<double>(truth));
+}
+
+}  // namespace
+
+int cmd_eval(int argc, char** argv) {
+  Args args(argc, argv, 1,
+            {{"--config", true, false}, {"--set", true, true}, {"--board", true, false}, {"--json", true, false},
+             {"--every", true, false}, {"--match-mm", true, false}});
+  if (args.help()) {
+    std::fputs(kEvalHelp, stdout);
+    return 0;
+  }
+  if (!args.ok()) return usage_error("eval", args.error());
+  if (args.positional().size() != 1) return usage_error("eval", "exactly one replay directory DIR is required");
+  ReplayOptions o;
+  o.dir = args.positional()[0];
+  o.board_dir = args.get("--board", o.board_dir);
+  o.config_file = args.get("--config");
+  o.sets = args.all("--set");
+  const int every = std::max(1, std::atoi(args.get("--every", "5").c_str()));
+  const double match_mm = std::atof(args.get("--match-mm", "500").c_str());
+  if (match_mm <= 0) return usage_error("eval", "--match-mm must be positive");
+
+  std::string err;
+  std::vector<drivers::TruthTrack> truth_tracks;
+  std::vector<drivers::TruthEvent> truth_events;
+  if (!drivers::read_truth_tracks(o.dir, truth_tracks, err) || !drivers::read_truth_events(o.dir, truth_events, err)) {
+    std::fprintf(stderr, "headcount eval: %s\n", err.c_str());
+    return 1;
+  }
+  std::vector<drivers::TruthZone> truth_zones;
+  std::string zerr;
+  const bool have_zones = drivers::read_truth_zones(o.dir, truth_zones, zerr);
+  std::map<std::uint32_t, std::vector<const drivers::TruthTrack*>> truth_by_frame;
+  for (const auto& t : truth_tracks)
+    if (t.bbox_w > 0 && t.bbox_h > 0) truth_by_frame[t.frame].push_back(&t);
+
+  // Per-frame state.
+  std::map<std::uint32_t, std::vector<Hyp>> hyp_by_frame;
+  std::map<std::pair<std::string, bool>, long> counted;
+  std::map<std::pair<std::uint32_t, std::string>, int> our_zone;  // (frame, zone) -> occupancy
+  long shadow_tp = 0, shadow_fp = 0, shadow_fn = 0, fg_tp = 0, fg_fp = 0, fg_fn = 0, shadow_as_fg = 0, shadow_px = 0;
+  long disp_n = 0, disp_bad1 = 0, disp_truth_fg = 0, disp_covered = 0, images_compared = 0;
+  double disp_abs = 0;
+  std::vector<std::uint16_t> tdisp;
+  std::vector<std::uint8_t> tshadow;
+  fw::PipelineConfig pcfg;
+  const long frames = run_replay(
+      o,
+      [&](std::uint32_t frame, const fw::PipelineOutput& out, const fw::Pipeline& pipe) {
+        auto& hv = hyp_by_frame[frame];
+        for (int i = 0; i < out.n_tracks; ++i) {
+          const fw::TrackReport& t = out.tracks[i];
+          if (t.confirmed) hv.push_back({t.id, double(t.pos.x_mm), double(t.pos.y_mm), double(t.pos.z_mm)});
+        }
+        for (int i = 0; i < out.n_events; ++i)
+          ++counted[{pipe.config().lines[out.events[i].line].name, out.events[i].direction == fw::Direction::in}];
+        for (int z = 0; z < out.n_zones; ++z) our_zone[{frame, pipe.config().zones[z].name}] = out.zone_occupancy[z];
+        if (out.background_learning || frame % every != 0) return true;
+        int w = 0, h = 0;
+        std::string e;
+        const fw::ImageView<const std::uint8_t> lab = pipe.labels_left();
+        const fw::ImageView<const std::uint16_t> dq = pipe.disparity_q4();
+        bool any = false;
+        if (drivers::read_truth_shadow(o.dir, frame, w, h, tshadow, e) && w == lab.width && h == lab.height) {
+          any = true;
+          for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+              const std::uint8_t t = tshadow[static_cast<std::size_t>(y) * w + x], g = lab.at(x, y);
+              shadow_tp += t == 50 && g == 50;
+              shadow_fp += t != 50 && g == 50;
+              shadow_fn += t == 50 && g != 50;
+              shadow_px += t == 50;
+              shadow_as_fg += t == 50 && g == 255;
+              fg_tp += t == 255 && g == 255;
+              fg_fp += t != 255 && g == 255;
+              fg_fn += t == 255 && g != 255;
+            }
+        }
+        if (drivers::read_truth_disparity(o.dir, frame, w, h, tdisp, e) && w == dq.width && h == dq.height) {
+          any = true;
+          for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+              const int t = tdisp[static_cast<std::size_t>(y) * w + x], g = dq.at(x, y);
+              const bool fg = tshadow.size() == static_cast<std::size_t>(w) * h
+                                  ? tshadow[static_cast<std::size_t>(y) * w + x] == 255
+                                  : t > 0;
+              if (fg && t > 0) {
+                ++disp_truth_fg;
+                disp_covered += g > 0;
+              }
+              if (t == 0 || g == 0) continue;
+              const double err_px = std::fabs(g - t) / 16.0;
+              ++disp_n;
+              disp_abs += err_px;
+              disp_bad1 += err_px > 1.0;
+            }
+        }
+        images_compared += any;
+        return true;
+      },
+      pcfg, err);
+  if (frames < 0) {
+    std::fprintf(stderr, "headcount eval: %s\n", err.c_str());
+    return 1;
+  }
+
+  // MOTA (per-frame optimal matching by 3D distance), ID switches, position error bands.
+  auto assign = std::make_unique<fw::Assignment<kMaxEvalRows, kMaxEvalCols>>();
+  std::vector<std::int64_t> cost(static_cast<std::size_t>(kMaxEvalRows) * kMaxEvalCols);
+  long gt = 0, fp = 0, fn = 0, idsw = 0, hyp_dets = 0, matches = 0;
+  std::map<std::int32_t, std::uint32_t> last_match;
+  std::map<std::pair<std::int32_t, std::uint32_t>, long> pair_frames;  // IDF1 co-occurrence within match_mm
+  std::map<int, Band> bands;
+  long truncated = 0;
+  for (long f = 0; f < frames; ++f) {
+    const auto ti = truth_by_frame.find(static_cast<std::uint32_t>(f));
+    static const std::vector<const drivers::TruthTrack*> kNone;
+    const auto& tv = ti == truth_by_frame.end() ? kNone : ti->second;
+    const auto& hv = hyp_by_frame[static_cast<std::uint32_t>(f)];
+    int n = static_cast<int>(tv.size()), m = static_cast<int>(hv.size());
+    if (n > kMaxEvalRows || n + m > kMaxEvalCols) {
+      ++truncated;
+      n = std::min(n, kMaxEvalRows);
+      m = std::min(m, kMaxEvalCols - n);
+    }
+    gt += n;
+    hyp_dets += m;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) {
+        const double d = std::hypot(tv[i]->x_mm - hv[j].x, tv[i]->y_mm - hv[j].y, tv[i]->z_mm - hv[j].z);
+        cost[static_cast<std::size_t>(i) * kMaxEvalCols + j] = d <= match_mm ? static_cast<std::int64_t>(d) : fw::kNoAssignCost;
+        if (d <= match_mm) ++pair_frames[{tv[i]->id, hv[j].id}];
+      }
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < n; ++k)
+        cost[static_cast<std::size_t>(i) * kMaxEvalCols + m + k] =
+            k == i ? static_cast<std::int64_t>(match_mm) + 1 : fw::kNoAssignCost;
+    int r2c[kMaxEvalRows];
+    if (n > 0 && !assign->solve(cost.data(), n, n + m, r2c)) continue;
+    int matched = 0;
+    for (int i = 0; i < n; ++i) {
+      const int j = r2c[i];
+      if (j < 0 || j >= m) continue;
+      ++matched;
+      const auto it = last_match.find(tv[i]->id);
+      if (it != last_match.end() && it->second != hv[j].id) ++idsw;
+      last_match[tv[i]->id] = hv[j].id;
+      const double err3 = std::hypot(tv[i]->x_mm - hv[j].x, tv[i]->y_mm - hv[j].y, tv[i]->z_mm - hv[j].z);
+      Band& b = bands[static_cast<int>(std::lround(tv[i]->z_mm / 1000.0))];
+      ++b.n;
+      b.sum_err += err3;
+      b.sum_z += tv[i]->z_mm;
+    }
+    matches += matched;
+    fn += n - matched;
+    fp += m - matched;
+  }
+  const double mota = gt > 0 ? 1.0 - static_cast<double>(fn + fp + idsw) / static_cast<double>(gt) : 0.0;
+  std::map<std::int32_t, int> gt_ids;
+  for (const auto& [f, tv] : truth_by_frame)
+    if (static_cast<long>(f) < frames)
+      for (const auto* t : tv) gt_ids.emplace(t->id, 0);
+  // IDF1: one-to-one truth id <-> track id maximising frames matched together.
+  std::map<std::uint32_t, int> hyp_ids;
+  for (const auto& [k, c] : pair_frames) hyp_ids.emplace(k.second, 0);
+  int gi = 0, hi = 0;
+  for (auto& [id, idx] : gt_ids) idx = gi++;
+  for (auto& [id, idx] : hyp_ids) idx = hi++;
+  long idtp = 0;
+  if (gi > 0 && gi <= kMaxIdRows && gi + hi <= kMaxIdCols) {
+    auto ida = std::make_unique<fw::Assignment<kMaxIdRows, kMaxIdCols>>();
+    std::vector<std::int64_t> c(static_cast<std::size_t>(kMaxIdRows) * kMaxIdCols, 0);
+    for (const auto& [k, cnt] : pair_frames) c[static_cast<std::size_t>(gt_ids[k.first]) * kMaxIdCols + hyp_ids[k.second]] = -cnt;
+    std::vector<int> r2c(kMaxIdRows);
+    if (ida->solve(c.data(), gi, gi + hi, r2c.data()))
+      for (int i = 0; i < gi; ++i)
+        if (r2c[i] >= 0 && r2c[i] < hi) idtp -= c[static_cast<std::size_t>(i) * kMaxIdCols + r2c[i]];
+  } else if (gi > 0) {
+    std::fprintf(stderr, "headcount eval: too many identities for IDF1 (%d truth, %d tracks)\n", gi, hi);
+  }
+  const double idf1 = gt + hyp_dets > 0 ? 2.0 * idtp / static_cast<double>(gt + hyp_dets) : 0.0;
+  const double idsw_per_100 = gt_ids.empty() ? 0.0 : 100.0 * idsw / static_cast<double>(gt_ids.size());
+
+  // Counts per line and direction.
+  std::map<std::pair<std::string, bool>, long> truth_count;
+  for (const auto& e : truth_events)
+    if (static_cast<long>(e.frame) < frames) ++truth_count[{e.line, e.in}];
+  std::vector<std::string> line_names;
+  for (int i = 0; i < pcfg.n_lines; ++i) line_names.emplace_back(pcfg.lines[i].name);
+  for (const auto& [k, c] : truth_count)
+    if (std::find(line_names.begin(), line_names.end(), k.first) == line_names.end()) line_names.push_back(k.first);
+  // Zones: mean |occupancy - truth| over frames with truth.
+  std::map<std::string, std::pair<double, long>> zone_err;
+  if (have_zones)
+    for (const auto& z : truth_zones) {
+      if (static_cast<long>(z.frame) >= frames) continue;
+      const auto it = our_zone.find({z.frame, z.zone});
+      auto& ze = zone_err[z.zone];
+      ze.first += std::fabs((it == our_zone.end() ? 0 : it->second) - z.occupancy);
+      ++ze.second;
+    }
+  const double shadow_f = shadow_tp > 0 ? 2.0 * shadow_tp / static_cast<double>(2 * shadow_tp + shadow_fp + shadow_fn) : 0.0;
+  const double fg_f = fg_tp > 0 ? 2.0 * fg_tp / static_cast<double>(2 * fg_tp + fg_fp + fg_fn) : 0.0;
+  const double shadow_as_fg_pct = shadow_px > 0 ? 100.0 * shadow_as_fg / static_cast<double>(shadow_px) : 0.0;
+  const double disp_mae = disp_n > 0 ? disp_abs / static_cast<double>(disp_n) : 0.0;
+  const double disp_bad1_pct = disp_n > 0 ? 100.0 * disp_bad1 / static_cast<double>(disp_n) : 0.0;
+  const double disp_cov_pct = disp_truth_fg > 0 ? 100.0 * disp_covered / static_cast<double>(disp_truth_fg) : 0.0;
+
+  std::printf("eval %s: %ld frames, %zu truth people, %ld images compared\n", o.dir.c_str(), frames, gt_ids.size(),
+              images_compared);
+  std::printf("%-24s %-4s %6s %6s %8s\n", "line", "dir", "truth", "count", "accuracy");
+  double min_acc = 1.0;
+  for (const auto& name : line_names)
+    for (bool in : {true, false}) {
+      const long t = truth_count[{name, in}], c = counted[{name, in}];
+      min_acc = std::min(min_acc, acc(t, c));
+      std::printf("%-24s %-4s %6ld %6ld %7.1f%%\n", name.c_str(), in ? "in" : "out", t, c, 100 * acc(t, c));
+    }
+  std::printf("MOTA %.3f  (gt %ld, fn %ld, fp %ld, idsw %ld)  IDF1 %.3f  ID switches %ld = %.2f per 100 tracks\n",
+              mota, gt, fn, fp, idsw, idf1, idsw, idsw_per_100);
+  std::printf("%-8s %8s %12s %10s\n", "z band", "pairs", "mean err mm", "% of z");
+  for (const auto& [b, v] : bands)
+    std::printf("%5d m  %8ld %12.1f %9.2f%%\n", b, v.n, v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z);
+  std::printf("shadow F %.3f (shadow px taken as foreground %.2f%%)  foreground F %.3f\n", shadow_f, shadow_as_fg_pct,
+              fg_f);
+  std::printf("disparity: mean abs error %.3f px, bad-1 %.2f%% of %ld matched px, coverage %.1f%% of true foreground\n",
+              disp_mae, disp_bad1_pct, disp_n, disp_cov_pct);
+  for (const auto& [z, e] : zone_err) std::printf("zone %-20s mean |occupancy error| %.3f\n", z.c_str(), e.first / e.second);
+  if (truncated) std::printf("warning: %ld frames had more people than the matcher holds; extra ignored\n", truncated);
+
+  if (args.has("--json")) {
+    std::FILE* f = std::fopen(args.get("--json").c_str(), "w");
+    if (!f) {
+      std::fprintf(stderr, "headcount eval: cannot write %s\n", args.get("--json").c_str());
+      return 1;
+    }
+    std::fprintf(f, "{\"frames\":%ld,\"truth_people\":%zu,\"lines\":[", frames, gt_ids.size());
+    bool first = true;
+    for (const auto& name : line_names) {
+      const long ti = truth_count[{name, true}], ci = counted[{name, true}], to = truth_count[{name, false}],
+                 co = counted[{name, false}];
+      std::fprintf(f, "%s{\"name\":\"%s\",\"truth_in\":%ld,\"in\":%ld,\"truth_out\":%ld,\"out\":%ld,\"acc_in\":%.4f,\"acc_out\":%.4f}",
+                   first ? "" : ",", name.c_str(), ti, ci, to, co, acc(ti, ci), acc(to, co));
+      first = false;
+    }
+    std::fprintf(f, "],\"min_count_accuracy\":%.4f,\"mota\":%.4f,\"idf1\":%.4f,\"id_switches\":%ld,"
+                 "\"idsw_per_100_tracks\":%.3f,\"gt\":%ld,\"fn\":%ld,\"fp\":%ld,\"pos_err\":[",
+                 min_acc, mota, idf1, idsw, idsw_per_100, gt, fn, fp);
+    first = true;
+    for (const auto& [b, v] : bands) {
+      std::fprintf(f, "%s{\"band_m\":%d,\"pairs\":%ld,\"mean_mm\":%.2f,\"pct\":%.3f}", first ? "" : ",", b, v.n,
+                   v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z);
+      first = false;
+    }
+    std::fprintf(f, "],\"shadow_f\":%.4f,\"shadow_as_fg_pct\":%.3f,\"foreground_f\":%.4f,\"disparity_mae_px\":%.4f,"
+                 "\"disparity_bad1_pct\":%.3f,\"disparity_coverage_pct\":%.2f}\n",
+                 shadow_f, shadow_as_fg_pct, fg_f, disp_mae, disp_bad1_pct, disp_cov_pct);
+    std::fclose(f);
+  }
+  return 0;
 }
 
 }  // namespace hc::app

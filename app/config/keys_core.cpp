@@ -5,6 +5,8 @@ namespace hc::app {
 
 static const KeyDesc kCoreKeys[] = {
     {"board.name", KeyType::string, "unnamed", 0, 0, "31", "board name shown in status and version"},
+    {"board.site_conf", KeyType::string, "", 0, 0, "255",
+     "site file (count lines, zones) loaded after board.conf when no --config is given; relative to the board folder"},
     {"camera.driver", KeyType::choice, "pattern", 0, 0, "pattern|sim|replay|dc1394|v4l2|null",
      "camera backend: pattern = moving test pattern, sim = simulated atrium, replay = recorded directory"},
     {"camera.width", KeyType::integer, "640", 16, 4096, nullptr, "image width, pixels (pattern/sim/null cameras)"},

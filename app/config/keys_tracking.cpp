@@ -1,4 +1,7 @@
 // app/config/keys_tracking.cpp — configuration keys for labeling, tracking, count lines and zones.
+#include <cmath>
+#include <cstring>
+
 #include "config/keys.hpp"
 #include "pipeline_config.hpp"
 
@@ -17,10 +20,130 @@ static const KeyDesc kTrackingKeys[] = {
      "people shorter than this are not counted on this line; 0 = everyone"},
     {"zone.*.min_mm", KeyType::vec3, nullptr, -1e6, 1e6, nullptr, "zone box minimum corner x,y,z, camera frame, mm"},
     {"zone.*.max_mm", KeyType::vec3, nullptr, -1e6, 1e6, nullptr, "zone box maximum corner x,y,z, mm"},
+    // Labeling (firmware/labeling.hpp).
+    {"vision.label.disparity_step_px", KeyType::real, "1.0", 0, 16, nullptr,
+     "neighbouring pixels join one region only if their disparities differ by at most this, px (1/16 px steps)"},
+    {"vision.label.min_fragment_px", KeyType::integer, "8", 1, 100000, nullptr,
+     "connected regions with fewer disparity pixels are dropped before merging, pixels"},
+    {"vision.label.min_region_px", KeyType::integer, "40", 1, 100000, nullptr,
+     "person candidates (fragments merged) with fewer disparity pixels are noise, pixels"},
+    {"vision.label.merge_mm", KeyType::integer, "500", 0, 5000, nullptr,
+     "fragments closer than this in x and in z, in overlapping image columns, are one person, mm (0 = off)"},
+    {"vision.label.min_height_mm", KeyType::integer, "900", 0, 5000, nullptr,
+     "smallest 3D height of a person region (from the box and z), mm; smaller = not a person"},
+    {"vision.label.max_height_mm", KeyType::integer, "2300", 0, 10000, nullptr,
+     "largest 3D height of a person region, mm"},
+    {"vision.label.min_width_mm", KeyType::integer, "250", 0, 5000, nullptr,
+     "smallest 3D width of a person region, mm"},
+    {"vision.label.max_width_mm", KeyType::integer, "1500", 0, 10000, nullptr,
+     "largest 3D width of a region still taken as a person (a group side by side is one region), mm"},
+    // EKF tracking (firmware/tracker.hpp).
+    {"vision.track.birth_hits", KeyType::integer, "3", 1, 100, nullptr,
+     "measurement updates before a new track is confirmed (and counted), frames"},
+    {"vision.track.death_misses", KeyType::integer, "10", 1, 1000, nullptr,
+     "frames a confirmed track is predicted without a measurement before it is dropped"},
+    {"vision.track.tentative_misses", KeyType::integer, "2", 1, 100, nullptr,
+     "misses that drop a track not yet confirmed, frames"},
+    {"vision.track.gate_sigma", KeyType::real, "3.0", 0.5, 20, nullptr,
+     "association gate: Mahalanobis distance of (u, v, d) from the prediction, sigmas"},
+    {"vision.track.accel_sigma_mm_s2", KeyType::integer, "3000", 10, 100000, nullptr,
+     "process noise: random acceleration of a walking person, mm/s^2"},
+    {"vision.track.meas_sigma_uv_px", KeyType::real, "1.5", 0.0625, 100, nullptr,
+     "measurement noise of a region's centre of gravity u, v, px"},
+    {"vision.track.meas_sigma_d_px", KeyType::real, "0.25", 0.0625, 16, nullptr,
+     "measurement noise of a region's mean disparity, px"},
+    {"vision.track.init_speed_sigma_mm_s", KeyType::integer, "1500", 10, 20000, nullptr,
+     "velocity uncertainty of a newly seen person, mm/s"},
+    {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
+     "nearest valid distance from the camera; tracks predicted closer are dropped, mm"},
 };
 
 std::span<const KeyDesc> tracking_keys() { return kTrackingKeys; }
 
-bool apply_tracking_keys(const Config&, fw::PipelineConfig&, std::string&) { return true; }
+namespace {
+fw::Vec3Mm to_mm(const Vec3& v) {
+  return {static_cast<std::int32_t>(std::lround(v.x)), static_cast<std::int32_t>(std::lround(v.y)),
+          static_cast<std::int32_t>(std::lround(v.z))};
+}
+bool copy_name(const std::string& kind, const std::string& name, char (&dst)[fw::kNameCapacity], std::string& err) {
+  if (name.empty() || name.size() >= sizeof(dst)) {
+    err = kind + " name '" + name + "' must be 1.." + std::to_string(sizeof(dst) - 1) + " characters";
+    return false;
+  }
+  std::memcpy(dst, name.c_str(), name.size() + 1);
+  return true;
+}
+int as_int(const Config& cfg, const char* key) { return static_cast<int>(cfg.get_int(key)); }
+}  // namespace
+
+bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string& err) {
+  const std::vector<std::string> lines = cfg.instances("line");
+  if (static_cast<int>(lines.size()) > hc::cap::kMaxLines) {
+    err = std::to_string(lines.size()) + " count lines configured; this board holds at most " +
+          std::to_string(hc::cap::kMaxLines);
+    return false;
+  }
+  out.n_lines = 0;
+  for (const std::string& name : lines) {
+    fw::CountLineDef& l = out.lines[out.n_lines];
+    l = fw::CountLineDef{};
+    if (!copy_name("line", name, l.name, err)) return false;
+    const std::string k = "line." + name + ".";
+    l.p0 = to_mm(cfg.get_vec3(k + "p0_mm"));
+    l.p1 = to_mm(cfg.get_vec3(k + "p1_mm"));
+    l.in_side = to_mm(cfg.get_vec3(k + "in_side_mm"));
+    l.hysteresis_mm = static_cast<std::int32_t>(cfg.get_int(k + "hysteresis_mm"));
+    l.min_height_mm = static_cast<std::int32_t>(cfg.get_int(k + "min_height_mm"));
+    const std::int64_t dx = l.p1.x_mm - l.p0.x_mm, dy = l.p1.y_mm - l.p0.y_mm, dz = l.p1.z_mm - l.p0.z_mm;
+    if (dx == 0 && dy == 0 && dz == 0) {
+      err = "line '" + name + "': p0_mm and p1_mm are the same point";
+      return false;
+    }
+    ++out.n_lines;
+  }
+  const std::vector<std::string> zones = cfg.instances("zone");
+  if (static_cast<int>(zones.size()) > hc::cap::kMaxZones) {
+    err = std::to_string(zones.size()) + " zones configured; this board holds at most " +
+          std::to_string(hc::cap::kMaxZones);
+    return false;
+  }
+  out.n_zones = 0;
+  for (const std::string& name : zones) {
+    fw::ZoneDef& z = out.zones[out.n_zones];
+    z = fw::ZoneDef{};
+    if (!copy_name("zone", name, z.name, err)) return false;
+    z.min = to_mm(cfg.get_vec3("zone." + name + ".min_mm"));
+    z.max = to_mm(cfg.get_vec3("zone." + name + ".max_mm"));
+    if (z.min.x_mm > z.max.x_mm || z.min.y_mm > z.max.y_mm || z.min.z_mm > z.max.z_mm) {
+      err = "zone '" + name + "': min_mm must not exceed max_mm on any axis";
+      return false;
+    }
+    ++out.n_zones;
+  }
+  fw::LabelParams& lp = out.label;
+  lp.disparity_step_q4 = static_cast<int>(std::lround(cfg.get_real("vision.label.disparity_step_px") * 16));
+  lp.min_region_px = as_int(cfg, "vision.label.min_region_px");
+  lp.min_fragment_px = as_int(cfg, "vision.label.min_fragment_px");
+  lp.merge_mm = as_int(cfg, "vision.label.merge_mm");
+  lp.min_height_mm = as_int(cfg, "vision.label.min_height_mm");
+  lp.max_height_mm = as_int(cfg, "vision.label.max_height_mm");
+  lp.min_width_mm = as_int(cfg, "vision.label.min_width_mm");
+  lp.max_width_mm = as_int(cfg, "vision.label.max_width_mm");
+  if (lp.min_height_mm > lp.max_height_mm || lp.min_width_mm > lp.max_width_mm) {
+    err = "vision.label: a minimum size exceeds its maximum";
+    return false;
+  }
+  fw::TrackParams& tp = out.track;
+  tp.birth_hits = as_int(cfg, "vision.track.birth_hits");
+  tp.death_misses = as_int(cfg, "vision.track.death_misses");
+  tp.tentative_misses = as_int(cfg, "vision.track.tentative_misses");
+  tp.gate_sigma_q8 = static_cast<int>(std::lround(cfg.get_real("vision.track.gate_sigma") * 256));
+  tp.accel_sigma_mm_s2 = as_int(cfg, "vision.track.accel_sigma_mm_s2");
+  tp.meas_sigma_uv_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_uv_px") * 16));
+  tp.meas_sigma_d_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_d_px") * 16));
+  tp.init_speed_sigma_mm_s = as_int(cfg, "vision.track.init_speed_sigma_mm_s");
+  tp.min_z_mm = as_int(cfg, "vision.track.min_z_mm");
+  return true;
+}
 
 }  // namespace hc::app

@@ -1,14 +1,83 @@
 // app/config/keys_vision.cpp — configuration keys for background, shadow, stereo.
 #include "config/keys.hpp"
-
-namespace hc::app {
-
-std::span<const KeyDesc> vision_keys() { return {}; }
-
-}  // namespace hc::app
-
 #include "pipeline_config.hpp"
 
 namespace hc::app {
-bool apply_vision_keys(const Config&, fw::PipelineConfig&, std::string&) { return true; }
+
+static const KeyDesc kVisionKeys[] = {
+    {"vision.background.learn_frames", KeyType::integer, "60", 1, 100000, nullptr,
+     "frames the background is learnt for at start, after relearn and after a global change, frames"},
+    {"vision.background.rate_shift_bg", KeyType::integer, "5", 0, 15, nullptr,
+     "background pixels move 2^-n of the way to the frame per frame (5 = 1/32)"},
+    {"vision.background.rate_shift_fg", KeyType::integer, "10", 0, 15, nullptr,
+     "foreground pixels move 2^-n per frame (much slower; >= rate_shift_bg)"},
+    {"vision.background.min_threshold", KeyType::integer, "12", 0, 255, nullptr,
+     "the per-pixel adaptive threshold never goes below this, grey levels"},
+    {"vision.background.k_sigma", KeyType::real, "3.0", 0, 64, nullptr,
+     "adaptive threshold = k x the pixel's mean absolute deviation (dimensionless)"},
+    {"vision.background.learn_step", KeyType::integer, "8", 1, 255, nullptr,
+     "running-median step at the start of learning, grey levels per frame (shrinks to 1/8)"},
+    {"vision.background.global_change_pct", KeyType::integer, "70", 1, 100, nullptr,
+     "share of the image foreground at once that counts as a global change (gain step), percent"},
+    {"vision.background.global_change_frames", KeyType::integer, "3", 0, 1000, nullptr,
+     "frames in a row of global change before the background is relearnt; 0 = never, frames"},
+    {"vision.shadow.enabled", KeyType::boolean, "true", 0, 0, nullptr,
+     "remove cast shadows from the foreground before stereo (Eq. (1))"},
+    {"vision.shadow.alpha", KeyType::real, "0.4", 0, 1, nullptr,
+     "alpha of Eq. (1): weight of Psi, ratio constancy among neighbours (alpha + beta <= 1)"},
+    {"vision.shadow.beta", KeyType::real, "0.4", 0, 1, nullptr,
+     "beta of Eq. (1): weight of Lambda, chromaticity constancy within the pixel"},
+    {"vision.shadow.gamma", KeyType::real, "3.0", 1.01, 256, nullptr,
+     "a shadow is at most gamma times darker than the background (the cone's lower bound, ratio)"},
+    {"vision.shadow.max_ratio", KeyType::real, "0.977", 0.01, 4, nullptr,
+     "a shadow is darker than the background: luminance ratio below this (the cone's upper bound)"},
+    {"vision.shadow.threshold", KeyType::real, "0.5", 0, 255, nullptr,
+     "theta below this is shadow (Psi and Lambda are scaled so ~1 = clearly an object)"},
+    {"vision.stereo.block_radius", KeyType::integer, "5", 0, 7, nullptr,
+     "matching window (2r+1) x (2r+1) pixels of sparse-census cost, r in pixels"},
+    {"vision.stereo.uniqueness_pct", KeyType::integer, "3", 0, 100, nullptr,
+     "best window cost must beat the best non-adjacent disparity by this margin, percent"},
+    {"vision.stereo.lr_tolerance_px", KeyType::integer, "2", 0, 256, nullptr,
+     "left-right check: right-to-left disparity may differ by this much, pixels"},
+};
+
+std::span<const KeyDesc> vision_keys() { return kVisionKeys; }
+
+namespace {
+int to_q(double v, double scale) { return static_cast<int>(v * scale + (v >= 0 ? 0.5 : -0.5)); }
+}  // namespace
+
+bool apply_vision_keys(const Config& cfg, fw::PipelineConfig& out, std::string& err) {
+  fw::BackgroundParams& b = out.background;
+  b.learn_frames = static_cast<int>(cfg.get_int("vision.background.learn_frames"));
+  b.rate_shift_bg = static_cast<int>(cfg.get_int("vision.background.rate_shift_bg"));
+  b.rate_shift_fg = static_cast<int>(cfg.get_int("vision.background.rate_shift_fg"));
+  b.min_threshold = static_cast<int>(cfg.get_int("vision.background.min_threshold"));
+  b.k_sigma_q4 = to_q(cfg.get_real("vision.background.k_sigma"), 16);
+  b.learn_step = static_cast<int>(cfg.get_int("vision.background.learn_step"));
+  b.global_change_pct = static_cast<int>(cfg.get_int("vision.background.global_change_pct"));
+  b.global_change_frames = static_cast<int>(cfg.get_int("vision.background.global_change_frames"));
+  if (b.rate_shift_fg < b.rate_shift_bg) {
+    err = "vision.background.rate_shift_fg must be >= vision.background.rate_shift_bg";
+    return false;
+  }
+  fw::ShadowParams& s = out.shadow;
+  s.enabled = cfg.get_bool("vision.shadow.enabled");
+  s.alpha_q8 = to_q(cfg.get_real("vision.shadow.alpha"), 256);
+  s.beta_q8 = to_q(cfg.get_real("vision.shadow.beta"), 256);
+  s.gamma_q8 = to_q(cfg.get_real("vision.shadow.gamma"), 256);
+  s.max_ratio_q8 = to_q(cfg.get_real("vision.shadow.max_ratio"), 256);
+  s.threshold_q8 = to_q(cfg.get_real("vision.shadow.threshold"), 256);
+  if (s.alpha_q8 + s.beta_q8 > 256 || s.alpha_q8 + s.beta_q8 <= 0) {
+    err = "vision.shadow.alpha + vision.shadow.beta must be in (0, 1]";
+    return false;
+  }
+  fw::StereoParams& st = out.stereo;
+  st.max_disparity = out.max_disparity;
+  st.block_radius = static_cast<int>(cfg.get_int("vision.stereo.block_radius"));
+  st.uniqueness_pct = static_cast<int>(cfg.get_int("vision.stereo.uniqueness_pct"));
+  st.lr_tolerance_px = static_cast<int>(cfg.get_int("vision.stereo.lr_tolerance_px"));
+  return true;
+}
+
 }  // namespace hc::app

@@ -7,6 +7,11 @@
 
 namespace hc::drivers {
 
+// "000123" for frame 123: the six-digit, 0-based file stem every per-frame file uses.
+std::string replay_frame_name(std::uint32_t index);
+// mkdir -p. false with err = "PATH: reason" on failure.
+bool make_directories(const std::string& dir, std::string& err);
+
 // Used by `headcount sim`, `headcount record` and `headcount decode`. Allocates (tool use).
 class ReplayWriter {
  public:

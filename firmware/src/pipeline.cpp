@@ -1,6 +1,8 @@
-// firmware/pipeline.cpp — wires the vision stages for one frame (foundation: frame counting only;
-// the vision issue fills in background, shadow, stereo, labeling, tracking and counting).
+// firmware/src/pipeline.cpp — wires the vision stages for one frame: background, shadow, subtraction
+// stereo, labeling and 3D measurement, EKF tracking, counting.
 #include "firmware/pipeline.hpp"
+
+#include "firmware/tracker.hpp"
 
 namespace hc::fw {
 
@@ -8,6 +10,18 @@ class PipelineImpl {
  public:
   PipelineConfig cfg;
   std::uint32_t frame = 0;
+  StereoGeometry geo;
+  BackgroundModel bg_left, bg_right;
+  ShadowDetector shadow_left, shadow_right;
+  StereoMatcher stereo;
+  Labeler labeler;
+  Tracker tracker;
+  Counter counter;
+  StaticImage<std::uint8_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> gray_left, gray_right, mask_left, mask_right;
+  StaticImage<std::uint16_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> disparity_q4;
+  Region regions[hc::cap::kMaxRegions];
+  Measurement meas[hc::cap::kMaxMeasurements];
+  int n_regions = 0, n_merged = 0, n_meas = 0;
 };
 
 Pipeline::Pipeline() = default;
@@ -17,21 +31,154 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (cfg.width <= 0 || cfg.height <= 0 || cfg.focal_px <= 0 || cfg.baseline_mm <= 0) return PipelineStatus::bad_geometry;
   if (cfg.width > hc::cap::kMaxWidth || cfg.height > hc::cap::kMaxHeight) return PipelineStatus::too_large;
   if (cfg.max_disparity <= 0 || cfg.max_disparity > hc::cap::kMaxDisparity) return PipelineStatus::bad_parameter;
-  impl_ = std::make_unique<PipelineImpl>();
-  impl_->cfg = cfg;
+  if (cfg.channels != 1 && cfg.channels != 3) return PipelineStatus::bad_parameter;
+  if (cfg.n_lines < 0 || cfg.n_lines > hc::cap::kMaxLines || cfg.n_zones < 0 || cfg.n_zones > hc::cap::kMaxZones)
+    return PipelineStatus::too_large;
+  auto impl = std::make_unique<PipelineImpl>();
+  PipelineImpl& p = *impl;
+  p.cfg = cfg;
+  p.cfg.stereo.max_disparity = cfg.max_disparity;
+  p.geo = StereoGeometry::make(cfg.baseline_mm, cfg.focal_px, cfg.cx_px, cfg.cy_px);
+  const int w = cfg.width, h = cfg.height;
+  if (!p.bg_left.init(w, h, cfg.channels, cfg.background) || !p.bg_right.init(w, h, cfg.channels, cfg.background))
+    return PipelineStatus::bad_parameter;
+  if (!p.shadow_left.init(w, h, cfg.channels, cfg.shadow) || !p.shadow_right.init(w, h, cfg.channels, cfg.shadow))
+    return PipelineStatus::bad_parameter;
+  if (!p.stereo.init(w, h, p.cfg.stereo)) return PipelineStatus::bad_parameter;
+  if (!p.labeler.init(w, h, cfg.label)) return PipelineStatus::bad_parameter;
+  // fps 0 = "as fast as the source delivers": the tracker's per-frame noise then assumes 30 frames/s.
+  if (!p.tracker.init(cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
+  if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones)) return PipelineStatus::bad_geometry;
+  if (!p.gray_left.resize(w, h) || !p.gray_right.resize(w, h) || !p.mask_left.resize(w, h) ||
+      !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h))
+    return PipelineStatus::too_large;
+  impl_ = std::move(impl);
   return PipelineStatus::ok;
 }
 
 void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_us)()) {
-  (void)in;
-  (void)now_us;
-  out = PipelineOutput{};
-  out.frame = ++impl_->frame;
-  out.n_zones = impl_->cfg.n_zones;
+  PipelineImpl& p = *impl_;
+  const auto now = [now_us]() -> std::uint64_t { return now_us ? now_us() : 0; };
+  const auto us = [](std::uint64_t a, std::uint64_t b) { return static_cast<std::uint32_t>(b - a); };
+  out.frame = ++p.frame;
+  out.n_tracks = 0;
+  out.people_tracked = 0;
+  out.n_events = 0;
+  out.n_zones = p.cfg.n_zones;
+  for (auto& z : out.zone_occupancy) z = 0;
+  out.dropped_measurements = 0;
+  out.times = StageTimes{};
+  const bool ok_in = in.left.valid() && in.right.valid() && in.left.width == p.cfg.width &&
+                     in.left.height == p.cfg.height && in.right.width == p.cfg.width &&
+                     in.right.height == p.cfg.height && in.left.channels == p.cfg.channels &&
+                     in.right.channels == p.cfg.channels;
+
+  const std::uint64_t t0 = now();
+  p.n_regions = p.n_merged = p.n_meas = 0;
+  if (ok_in) {
+    p.bg_left.apply(in.left, p.mask_left.view());
+    p.bg_right.apply(in.right, p.mask_right.view());
+  }
+  const std::uint64_t t1 = now();
+  out.background_learning = p.bg_left.learning() || p.bg_right.learning();
+  out.foreground_px = ok_in ? p.bg_left.foreground_px() : 0;
+  const bool vision = ok_in && !out.background_learning;
+  if (vision) {
+    p.shadow_left.apply(in.left, p.bg_left.background(), p.mask_left.view());
+    p.shadow_right.apply(in.right, p.bg_right.background(), p.mask_right.view());
+  }
+  const std::uint64_t t2 = now();
+  if (vision) {
+    to_gray(in.left, p.gray_left.view());
+    to_gray(in.right, p.gray_right.view());
+    p.stereo.compute(p.gray_left.view(), p.gray_right.view(), p.mask_left.view(), p.mask_right.view(),
+                     p.disparity_q4.view());
+  }
+  const std::uint64_t t3 = now();
+  if (vision) {
+    p.n_regions = p.labeler.label(p.disparity_q4.view(), p.regions, hc::cap::kMaxRegions);
+    p.n_meas = measure_regions(p.geo, p.cfg.label, p.regions, p.n_regions, p.meas, hc::cap::kMaxMeasurements,
+                               &out.dropped_measurements, &p.n_merged);
+  }
+  const std::uint64_t t4 = now();
+  p.tracker.step(p.meas, p.n_meas);
+  const std::uint64_t t5 = now();
+
+  p.counter.begin_frame();
+  for (int i = 0; i < Tracker::capacity(); ++i) {
+    const Track& t = p.tracker.track(i);
+    if (!t.used) continue;
+    TrackReport& r = out.tracks[out.n_tracks++];
+    r = TrackReport{};
+    r.id = t.id;
+    r.pos = t.position_mm();
+    r.height_mm = t.height_mm;
+    const EkfMeas<Q24> uvd = ekf_project(p.tracker.model(), t.ekf);
+    r.u_px = static_cast<std::int16_t>(uvd.u.round_int());
+    r.v_px = static_cast<std::int16_t>(uvd.v.round_int());
+    r.disparity_q4 = static_cast<std::int32_t>(uvd.d.raw >> (Q24::kFracBits - 4));
+    r.confirmed = t.confirmed;
+    if (!t.confirmed) continue;
+    ++out.people_tracked;
+    Counter::Crossing cr[hc::cap::kMaxLines];
+    const int n = p.counter.observe(i, t.id, r.pos, t.head_mm, cr, hc::cap::kMaxLines);
+    for (int k = 0; k < n && out.n_events < kMaxEventsPerFrame; ++k) {
+      CrossingEvent& e = out.events[out.n_events++];
+      e.line = cr[k].line;
+      e.direction = cr[k].in ? Direction::in : Direction::out;
+      e.track_id = t.id;
+    }
+    for (int z = 0; z < p.cfg.n_zones; ++z)
+      if (Counter::in_zone(p.cfg.zones[z], r.pos)) ++out.zone_occupancy[z];
+  }
+  p.counter.end_frame();
+  const std::uint64_t t6 = now();
+  if (now_us) {
+    out.times.background_us = us(t0, t1);
+    out.times.shadow_us = us(t1, t2);
+    out.times.stereo_us = us(t2, t3);
+    out.times.label_us = us(t3, t4);
+    out.times.track_us = us(t4, t5);
+    out.times.count_us = us(t5, t6);
+  }
 }
 
-void Pipeline::relearn_background() {}
-void Pipeline::reset_tracks() {}
+void Pipeline::relearn_background() {
+  if (!impl_) return;
+  impl_->bg_left.relearn();
+  impl_->bg_right.relearn();
+}
+
+void Pipeline::reset_tracks() {
+  if (!impl_) return;
+  impl_->tracker.reset();
+  impl_->counter.reset();
+}
+
 const PipelineConfig& Pipeline::config() const { return impl_->cfg; }
+ImageView<const std::uint16_t> Pipeline::disparity_q4() const { return impl_->disparity_q4.view(); }
+ImageView<const std::uint8_t> Pipeline::labels_left() const { return impl_->mask_left.view(); }
+int Pipeline::measurements(const Measurement** out) const {
+  *out = impl_->meas;
+  return impl_->n_meas;
+}
+int Pipeline::regions(const Region** out) const {
+  *out = impl_->regions;
+  return impl_->n_merged;
+}
+const StereoGeometry& Pipeline::geometry() const { return impl_->geo; }
+PipelineDiagnostics Pipeline::diagnostics() const {
+  PipelineDiagnostics d;
+  const PipelineImpl& p = *impl_;
+  d.regions = p.n_regions;
+  d.measurements = p.n_meas;
+  d.label_overflow_px = p.labeler.overflow_px();
+  d.dropped_regions = p.labeler.dropped_regions();
+  d.track_table_full = p.tracker.table_full();
+  d.ambiguous_updates = p.tracker.ambiguous();
+  d.bad_covariance = p.tracker.bad_covariance();
+  d.handovers = p.counter.handovers();
+  return d;
+}
 
 }  // namespace hc::fw

@@ -1,6 +1,7 @@
 // firmware/background.hpp — per-pixel adaptive background model with an auto-adaptive threshold (Moro et al.).
 #pragma once
 #include <cstdint>
+#include <memory>
 
 #include "firmware/image.hpp"
 
@@ -12,22 +13,38 @@ struct BackgroundParams {
   int rate_shift_fg = 10;        // foreground pixels: much slower
   int min_threshold = 12;        // grey levels: the adaptive threshold never goes below this
   int k_sigma_q4 = 48;           // threshold = k * spread, k in 1/16 (48 = 3.0)
+  int learn_step = 8;            // grey levels per frame the running median moves at the start of learning
+  int global_change_pct = 70;    // this share of pixels foreground at once = a global change (gain step)
+  int global_change_frames = 3;  // ... for this many frames in a row: relearn (0 = never)
 };
 
 // Contract (implemented by the vision issue): init() once; apply() classifies each pixel of
 // `frame` (same size/channels as init) into fg_mask (255 foreground, 0 background) and updates
 // the model; background() is the current estimate in the frame's layout. No allocation after init.
+// While learning (the first learn_frames frames, and after relearn() or a detected global change)
+// the background is seeded from the first frame and then follows a running median whose step
+// shrinks from learn_step to 1/8 level per frame (people walking through do not stick); fg_mask is
+// all 0. Afterwards a pixel is foreground when a channel differs from
+// the background by more than max(min_threshold, k * spread), spread being the pixel's running
+// mean absolute deviation; background pixels update at 2^-rate_shift_bg, foreground ones at
+// 2^-rate_shift_fg, and only background pixels update the spread (Moro's auto-adaptive threshold).
 class BackgroundModel {
  public:
+  BackgroundModel();
+  ~BackgroundModel();
+  BackgroundModel(BackgroundModel&&) noexcept;
+  BackgroundModel& operator=(BackgroundModel&&) noexcept;
   [[nodiscard]] bool init(int width, int height, int channels, const BackgroundParams& p);
   void apply(ImageView<const std::uint8_t> frame, ImageView<std::uint8_t> fg_mask);
   ImageView<const std::uint8_t> background() const;
   void relearn();
   bool learning() const;
+  std::uint32_t global_changes() const;  // relearns triggered by a global change since init
+  std::uint32_t foreground_px() const;   // foreground pixels of the last apply()
 
  private:
   struct State;
-  State* s_ = nullptr;  // storage owned by the implementation (fixed capacity, allocated once in init)
+  std::unique_ptr<State> s_;  // storage sized and allocated once in init()
 };
 
 }  // namespace hc::fw

@@ -2,6 +2,8 @@
 #pragma once
 #include <cstdint>
 
+#include "firmware/capacity.hpp"
+
 namespace hc::fw {
 
 struct Vec3Mm {
@@ -36,6 +38,71 @@ struct CountLineDef {
 struct ZoneDef {
   char name[kNameCapacity] = {};
   Vec3Mm min, max;
+};
+
+// Crossing detection, exactly the rule above, per (track slot, line). Integer per frame; the line
+// geometry is turned into fixed point once in init().
+// ID switches: when a confirmed track disappears its last position and sides are kept for
+// kHandoverFrames; a new track that appears within kHandoverMm of it inherits those sides instead of
+// taking its first side fresh, so a person whose track is replaced while crossing is counted once
+// (not zero times, and not twice). The hand-over table holds kMaxTracks records; when full the
+// oldest is overwritten.
+class Counter {
+ public:
+  static constexpr int kHandoverFrames = 30;
+  static constexpr std::int32_t kHandoverMm = 700;
+  struct Crossing {
+    std::uint8_t line;
+    bool in;  // true: out -> in
+  };
+  // false when a line is degenerate (p0 == p1, or in_side on the line) or counts exceed capacity.
+  [[nodiscard]] bool init(const CountLineDef* lines, int n_lines, const ZoneDef* zones, int n_zones);
+  void reset();  // forget every track's sides (counts stay with the caller)
+  // Call once per frame before observe().
+  void begin_frame();
+  // A confirmed track in table row `slot` at `pos` (centre of gravity) whose head (top of its region)
+  // is at `head`. The height filter takes the person's height as the head's distance from the line's
+  // floor plane P (so it needs no camera tilt). Writes up to `capacity` crossings; returns how many.
+  int observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity);
+  // Height of `head` above line `line`'s floor plane, mm.
+  std::int32_t height_above_floor(int line, const Vec3Mm& head) const;
+  // Call once per frame after every observe(): rows not observed this frame are retired.
+  void end_frame();
+  // Occupancy of zone z given the positions of the confirmed tracks.
+  static bool in_zone(const ZoneDef& z, const Vec3Mm& p) {
+    return p.x_mm >= z.min.x_mm && p.x_mm <= z.max.x_mm && p.y_mm >= z.min.y_mm && p.y_mm <= z.max.y_mm &&
+           p.z_mm >= z.min.z_mm && p.z_mm <= z.max.z_mm;
+  }
+  // Signed distance s (mm) and whether 0 <= t <= 1, for tests and tools.
+  void line_coords(int line, const Vec3Mm& p, std::int64_t& s_mm, bool& within) const;
+  int n_lines() const { return n_lines_; }
+  std::uint32_t handovers() const { return handovers_; }
+
+ private:
+  struct Geo {
+    Vec3Mm p0;
+    std::int64_t dx, dy, dz, len2;       // p1 - p0 and |p1 - p0|^2
+    std::int64_t nx_q16, ny_q16, nz_q16;  // unit normal toward in_side, Q16
+    std::int64_t fx_q16, fy_q16, fz_q16;  // unit normal of the floor plane P, Q16
+    std::int32_t hysteresis_mm, min_height_mm;
+  };
+  struct Slot {
+    std::uint32_t id = 0;  // 0 = empty
+    bool seen = false;     // observed this frame
+    Vec3Mm last;
+    std::int8_t side[hc::cap::kMaxLines] = {};  // 0 unknown, +1 in, -1 out
+  };
+  struct Lost {
+    std::uint32_t frame = 0;  // frame_ when lost; 0 = empty
+    Vec3Mm last;
+    std::int8_t side[hc::cap::kMaxLines] = {};
+  };
+  Geo geo_[hc::cap::kMaxLines] = {};
+  int n_lines_ = 0;
+  Slot slots_[hc::cap::kMaxTracks];
+  Lost lost_[hc::cap::kMaxTracks];
+  std::uint32_t frame_ = 1;
+  std::uint32_t handovers_ = 0;
 };
 
 }  // namespace hc::fw

@@ -1,14 +1,98 @@
 // firmware/labeling.hpp — person candidates: connected components of the disparity image, 3D size filters.
 #pragma once
 #include <cstdint>
+#include <memory>
+
+#include "firmware/capacity.hpp"
+#include "firmware/image.hpp"
 
 namespace hc::fw {
 
 struct LabelParams {
   int disparity_step_q4 = 16;      // neighbours join when their disparities differ by at most this
-  int min_region_px = 40;          // smaller regions are noise
+  int min_fragment_px = 8;         // the labeler drops regions smaller than this (noise specks)
+  int min_region_px = 40;          // a person candidate (after merging fragments) has at least this many
+  int merge_mm = 500;              // fragments whose centres are this close in x and z and whose image
+                                   // columns overlap are one person (holes in the disparity split people)
   int min_height_mm = 900, max_height_mm = 2300;  // 3D size of a person (paper Sec. 3)
   int min_width_mm = 250, max_width_mm = 1500;
 };
+
+// One connected region of the disparity image (image coordinates, 1/16 px where marked).
+struct Region {
+  std::int32_t n_px = 0;
+  std::int32_t cog_u_q4 = 0, cog_v_q4 = 0;   // centre of gravity
+  std::int32_t disparity_q4 = 0;             // mean disparity of the region
+  std::int16_t min_u = 0, min_v = 0, max_u = 0, max_v = 0;  // bounding box, inclusive
+};
+
+// A region measured in 3D (Eqs. (2)-(3)), in the camera frame, mm.
+struct Measurement {
+  std::int32_t u_q4 = 0, v_q4 = 0, d_q4 = 0;  // the EKF's measurement (u, v, d)
+  std::int32_t x_mm = 0, y_mm = 0, z_mm = 0;
+  std::int32_t width_mm = 0, height_mm = 0;   // from the bounding box and z
+  std::int32_t top_y_mm = 0;                  // y of the box's top row at the region's depth (head)
+  std::int32_t n_px = 0;
+};
+
+// Camera geometry in fixed point, made once at configuration time.
+struct StereoGeometry {
+  std::int64_t baseline_q8 = 0;   // b, mm * 256
+  std::int64_t focal_q8 = 0;      // f/p, px * 256
+  std::int32_t cx_q4 = 0, cy_q4 = 0;  // u0, v0 in 1/16 px
+  [[nodiscard]] static StereoGeometry make(double baseline_mm, double focal_px, double cx_px, double cy_px);
+};
+
+// Eqs. (2)-(3) in integer mm: z = b f / (d p) = b * 16 * (f/p) / d_q4; x = z (p/f)(u - u0) = b (u - u0) / d;
+// y likewise. false (no output) for d_q4 <= 0.
+bool measure_point(const StereoGeometry& g, std::int32_t u_q4, std::int32_t v_q4, std::int32_t d_q4,
+                   std::int32_t& x_mm, std::int32_t& y_mm, std::int32_t& z_mm);
+// A length of `px` image pixels at disparity d_q4, in mm (= z * px * p / f = b * px / d).
+std::int32_t pixels_to_mm(const StereoGeometry& g, std::int32_t px, std::int32_t d_q4);
+
+// The region counter's worst case. With 8-connectivity a pixel takes a new provisional label only
+// when none of its four already-visited neighbours (W, NW, N, NE) joins it. For a plain mask (all
+// disparities equal) the densest pattern of pixels that never touch is one pixel in every 2x2 cell
+// (a "dots" pattern; a chessboard is ONE region under 8-connectivity), so ceil(W/2)*ceil(H/2)
+// provisional labels. Adversarial disparities (a chessboard whose squares differ by more than
+// disparity_step) can make every foreground pixel its own label; we do not size for that.
+// When the table is full, a pixel that needs a new label is left unlabeled: it belongs to no region
+// and is counted in overflow_px(). Regions after merging beyond kMaxRegions are dropped
+// (counted in dropped_regions()); the table is reused every frame.
+inline constexpr int kMaxProvisionalLabels = ((hc::cap::kMaxWidth + 1) / 2) * ((hc::cap::kMaxHeight + 1) / 2);
+
+// Thread safety: one thread. init() allocates once; label() never allocates.
+class Labeler {
+ public:
+  Labeler();
+  ~Labeler();
+  Labeler(const Labeler&) = delete;
+  Labeler& operator=(const Labeler&) = delete;
+  [[nodiscard]] bool init(int width, int height, const LabelParams& p);
+  // Regions of at least p.min_fragment_px pixels; when more than out_capacity qualify the largest are
+  // kept (the others counted in dropped_regions()).
+  // Returns the number written to `out`.
+  int label(ImageView<const std::uint16_t> disparity_q4, Region* out, int out_capacity);
+  std::uint32_t overflow_px() const { return overflow_px_; }
+  std::uint32_t dropped_regions() const { return dropped_regions_; }
+  int provisional_labels() const { return n_labels_; }
+
+ private:
+  std::int32_t find(std::int32_t a);
+  std::int32_t join(std::int32_t a, std::int32_t b);
+
+  struct Storage;
+  std::unique_ptr<Storage> s_;
+  LabelParams p_;
+  int width_ = 0, height_ = 0;
+  int n_labels_ = 0;
+  std::uint32_t overflow_px_ = 0, dropped_regions_ = 0;
+};
+
+// Turns regions into 3D measurements: merges fragments of one person (p.merge_mm; `regions` is
+// rewritten in place), then drops candidates smaller than p.min_region_px or whose 3D size is not a
+// person's. Returns the number written (at most out_capacity; the rest are counted in *dropped).
+int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regions, int n_regions,
+                    Measurement* out, int out_capacity, std::uint32_t* dropped, int* n_merged = nullptr);
 
 }  // namespace hc::fw

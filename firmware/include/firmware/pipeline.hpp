@@ -75,6 +75,18 @@ struct PipelineOutput {
   StageTimes times;                   // filled only when a clock is provided to step()
 };
 
+// Per-frame figures of the last step() and fault counters since init (for tools and the console).
+struct PipelineDiagnostics {
+  int regions = 0;                      // labeled regions of the last frame
+  int measurements = 0;                 // of them, person-sized (offered to the tracker)
+  std::uint32_t label_overflow_px = 0;  // last frame: pixels left unlabeled (label table full)
+  std::uint32_t dropped_regions = 0;    // last frame: regions beyond kMaxRegions
+  std::uint32_t track_table_full = 0;   // since init: new people not tracked (table full)
+  std::uint32_t ambiguous_updates = 0;  // since init: predict-only updates (merged measurement)
+  std::uint32_t bad_covariance = 0;     // since init: tracks dropped for a non-positive covariance
+  std::uint32_t handovers = 0;          // since init: line sides handed to a new track (ID switch)
+};
+
 enum class PipelineStatus : std::uint8_t { ok = 0, bad_geometry, too_large, bad_parameter };
 
 class PipelineImpl;
@@ -93,6 +105,15 @@ class Pipeline {
   void relearn_background();
   void reset_tracks();  // after a camera reconnect: tracks restart, counts are the app's
   const PipelineConfig& config() const;
+  // Views of the last frame's intermediate images (valid until the next step()).
+  ImageView<const std::uint16_t> disparity_q4() const;  // 1/16 px, 0 = none
+  ImageView<const std::uint8_t> labels_left() const;    // CDnet labels: 0, 50 shadow, 255 foreground
+  PipelineDiagnostics diagnostics() const;
+  // The last frame's person candidates (after the 3D size filter), for tools.
+  int measurements(const Measurement** out) const;
+  // The last frame's regions after merging (before the size filter), for tools.
+  int regions(const Region** out) const;
+  const StereoGeometry& geometry() const;
 
  private:
   std::unique_ptr<PipelineImpl> impl_;

@@ -2,12 +2,73 @@
 #pragma once
 #include <cstdint>
 
+#include "firmware/assignment.hpp"
+#include "firmware/capacity.hpp"
+#include "firmware/counting.hpp"
+#include "firmware/ekf.hpp"
+#include "firmware/fixed.hpp"
+#include "firmware/labeling.hpp"
+
 namespace hc::fw {
 
 struct TrackParams {
   int birth_hits = 3;            // consistent hits before a track is confirmed
   int death_misses = 10;         // misses before a track is dropped
   int gate_sigma_q8 = 3 * 256;   // Mahalanobis gate
+  int tentative_misses = 2;      // a tentative track is dropped after this many misses
+  int accel_sigma_mm_s2 = 3000;  // process noise: random acceleration of a walking person, mm/s^2
+  int meas_sigma_uv_q4 = 24;     // measurement noise of the region centre u, v, 1/16 px
+  int meas_sigma_d_q4 = 4;       // measurement noise of the mean disparity, 1/16 px
+  int init_speed_sigma_mm_s = 1500;  // velocity uncertainty of a new track, mm/s
+  int min_z_mm = 300;            // nearest valid distance from the camera
+};
+
+// One row of the track table.
+struct Track {
+  bool used = false;
+  bool confirmed = false;
+  std::uint32_t id = 0;          // assigned at confirmation, 1, 2, ...; 0 while tentative
+  std::int32_t hits = 0;         // measurement updates so far
+  std::int32_t misses = 0;       // consecutive frames without an update
+  std::int32_t height_mm = 0;    // smoothed 3D height of the region (image box at its depth)
+  Vec3Mm head_mm;                // smoothed top of the region: x, top_y_mm, z of the measurements
+  bool updated = false;          // this frame
+  EkfState<Q24> ekf;
+  Vec3Mm position_mm() const {
+    return {static_cast<std::int32_t>(ekf.x[0].round_int()), static_cast<std::int32_t>(ekf.x[2].round_int()),
+            static_cast<std::int32_t>(ekf.x[4].round_int())};
+  }
+};
+
+// Thread safety: one thread. All storage is inside the object; nothing allocates.
+// Full table: a measurement that would start a new track while all kMaxTracks rows are in use
+// is not tracked (counted in table_full()).
+class Tracker {
+ public:
+  [[nodiscard]] bool init(const TrackParams& p, const StereoGeometry& g, double fps);
+  // One frame: predict every track, gate, assign optimally, update, birth and death.
+  void step(const Measurement* meas, int n_meas);
+  void reset();
+  const Track& track(int i) const { return tracks_[i]; }
+  static constexpr int capacity() { return hc::cap::kMaxTracks; }
+  std::uint32_t table_full() const { return table_full_; }
+  std::uint32_t ambiguous() const { return ambiguous_; }      // predict-only updates (shared measurement)
+  std::uint32_t bad_covariance() const { return bad_cov_; }   // tracks dropped for a non-PD S
+  const EkfModel<Q24>& model() const { return model_; }
+
+ private:
+  static constexpr int kCols = hc::cap::kMaxMeasurements + hc::cap::kMaxTracks;
+  TrackParams p_;
+  EkfModel<Q24> model_{};
+  Q24 gate2_;
+  std::uint32_t next_id_ = 1;
+  std::uint32_t table_full_ = 0, ambiguous_ = 0, bad_cov_ = 0;
+  Track tracks_[hc::cap::kMaxTracks];
+  bool gated_[hc::cap::kMaxTracks][hc::cap::kMaxMeasurements];
+  std::int64_t cost_[hc::cap::kMaxTracks * kCols];
+  int row_track_[hc::cap::kMaxTracks];
+  int row_to_col_[hc::cap::kMaxTracks];
+  Assignment<hc::cap::kMaxTracks, kCols> assign_;
 };
 
 }  // namespace hc::fw

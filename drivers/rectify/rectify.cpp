@@ -1,0 +1,275 @@
+// drivers/rectify/rectify.cpp — calibration I/O (cv::FileStorage), Bouguet rectification, fixed-point remap.
+#include "rectify/rectify.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/core.hpp>
+
+namespace hc::drivers {
+
+namespace {
+
+using Mat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+
+Mat3 to_mat(const std::array<double, 9>& a) { return Eigen::Map<const Mat3>(a.data()); }
+std::array<double, 9> from_mat(const Mat3& m) {
+  std::array<double, 9> a{};
+  Eigen::Map<Mat3>(a.data()) = m;
+  return a;
+}
+
+Eigen::Vector3d log_rotation(const Mat3& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.axis() * aa.angle();
+}
+
+Mat3 exp_rotation(const Eigen::Vector3d& w) {
+  const double n = w.norm();
+  if (n < 1e-15) return Mat3::Identity();
+  return Eigen::AngleAxisd(n, w / n).toRotationMatrix();
+}
+
+bool read_matrix(const cv::FileNode& n, int rows, int cols, double* out) {
+  if (n.empty()) return false;
+  cv::Mat m;
+  n >> m;
+  if (m.empty() || static_cast<int>(m.total()) < rows * cols) return false;
+  m.convertTo(m, CV_64F);
+  m = m.reshape(1, 1);
+  for (int i = 0; i < rows * cols; ++i) out[i] = m.at<double>(0, i);
+  return true;
+}
+
+bool read_dist(const cv::FileNode& n, std::array<double, 8>& out) {
+  if (n.empty()) return false;
+  cv::Mat m;
+  n >> m;
+  if (m.empty()) return false;
+  m.convertTo(m, CV_64F);
+  m = m.reshape(1, 1);
+  const int k = static_cast<int>(m.total());
+  if (k != 4 && k != 5 && k != 8 && !(k > 8 && cv::countNonZero(m.colRange(8, k)) == 0)) return false;
+  out.fill(0);
+  for (int i = 0; i < k && i < 8; ++i) out[static_cast<std::size_t>(i)] = m.at<double>(0, i);
+  return true;
+}
+
+cv::FileNode first_of(const cv::FileStorage& fs, const char* a, const char* b) {
+  cv::FileNode n = fs[a];
+  if (n.empty() && b) n = fs[b];
+  return n;
+}
+
+}  // namespace
+
+bool read_calibration(const std::string& paths, StereoCalibration& out, std::string& err) {
+  StereoCalibration c;
+  bool k1 = false, d1 = false, k2 = false, d2 = false, r = false, t = false;
+  std::size_t start = 0;
+  while (start <= paths.size()) {
+    std::size_t comma = paths.find(',', start);
+    const std::string path = paths.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    start = comma == std::string::npos ? paths.size() + 1 : comma + 1;
+    if (path.empty()) continue;
+    if (std::FILE* probe = std::fopen(path.c_str(), "rb")) {
+      std::fclose(probe);
+    } else {
+      err = path + ": cannot open calibration file";
+      return false;
+    }
+    try {
+      cv::FileStorage fs(path, cv::FileStorage::READ);
+      if (!fs.isOpened()) {
+        err = path + ": cannot open calibration file";
+        return false;
+      }
+      k1 = read_matrix(first_of(fs, "K1", "M1"), 3, 3, c.K1.data()) || k1;
+      k2 = read_matrix(first_of(fs, "K2", "M2"), 3, 3, c.K2.data()) || k2;
+      d1 = read_dist(fs["D1"], c.D1) || d1;
+      d2 = read_dist(fs["D2"], c.D2) || d2;
+      r = read_matrix(fs["R"], 3, 3, c.R.data()) || r;
+      t = read_matrix(fs["T"], 3, 1, c.T.data()) || t;
+      cv::FileNode sz = first_of(fs, "image_size", "imageSize");
+      if (!sz.empty() && sz.isSeq() && sz.size() == 2) {
+        c.width = static_cast<int>(sz[0]);
+        c.height = static_cast<int>(sz[1]);
+      } else if (!fs["image_width"].empty() && !fs["image_height"].empty()) {
+        c.width = static_cast<int>(fs["image_width"]);
+        c.height = static_cast<int>(fs["image_height"]);
+      }
+    } catch (const cv::Exception& e) {
+      err = path + ": not a readable OpenCV calibration file (" + e.msg + ")";
+      return false;
+    }
+  }
+  const char* missing = !k1 ? "K1 (or M1)" : !d1 ? "D1 (4, 5 or 8 coefficients)" : !k2 ? "K2 (or M2)"
+                        : !d2 ? "D2 (4, 5 or 8 coefficients)" : !r ? "R (3x3)" : !t ? "T (3x1)" : nullptr;
+  if (missing) {
+    err = paths + ": calibration lacks " + missing;
+    return false;
+  }
+  out = c;
+  return true;
+}
+
+bool write_calibration(const std::string& path, const StereoCalibration& c, std::string& err) {
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) {
+      err = path + ": cannot write";
+      return false;
+    }
+    auto m = [](const double* d, int rows, int cols) { return cv::Mat(rows, cols, CV_64F, const_cast<double*>(d)).clone(); };
+    fs << "image_size" << "[" << c.width << c.height << "]";
+    fs << "K1" << m(c.K1.data(), 3, 3) << "D1" << m(c.D1.data(), 1, 8);
+    fs << "K2" << m(c.K2.data(), 3, 3) << "D2" << m(c.D2.data(), 1, 8);
+    fs << "R" << m(c.R.data(), 3, 3) << "T" << m(c.T.data(), 3, 1);
+  } catch (const cv::Exception& e) {
+    err = path + ": " + e.msg;
+    return false;
+  }
+  return true;
+}
+
+bool compute_rectification(const StereoCalibration& c, Rectification& out, std::string& err) {
+  if (c.width <= 0 || c.height <= 0) {
+    err = "calibration has no image size";
+    return false;
+  }
+  const Mat3 R = to_mat(c.R);
+  if ((R * R.transpose() - Mat3::Identity()).norm() > 1e-3 || R.determinant() < 0) {
+    err = "calibration R is not a rotation";
+    return false;
+  }
+  if (c.K1[0] <= 0 || c.K1[4] <= 0 || c.K2[0] <= 0 || c.K2[4] <= 0) {
+    err = "calibration K1/K2 have no positive focal length";
+    return false;
+  }
+  const Eigen::Vector3d T(c.T[0], c.T[1], c.T[2]);
+  const double b = T.norm();
+  if (b <= 0) {
+    err = "calibration T is zero";
+    return false;
+  }
+  // Bouguet: split R into two half rotations, then turn both so the baseline lies on x.
+  const Mat3 r_half = exp_rotation(-0.5 * log_rotation(R));
+  const Eigen::Vector3d t = r_half * T;
+  const int idx = std::fabs(t.x()) > std::fabs(t.y()) ? 0 : 1;
+  Eigen::Vector3d uu = Eigen::Vector3d::Zero();
+  uu[idx] = t[idx] > 0 ? 1.0 : -1.0;
+  Eigen::Vector3d ww = t.cross(uu);
+  const double nw = ww.norm();
+  if (nw > 0) ww *= std::acos(std::fabs(t[idx]) / t.norm()) / nw;
+  const Mat3 wR = exp_rotation(ww);
+  out.R1 = from_mat(wR * r_half.transpose());
+  out.R2 = from_mat(wR * r_half);
+  out.focal_px = std::fmin(c.K1[4], c.K2[4]);
+  out.cx_px = (c.width - 1) * 0.5;
+  out.cy_px = (c.height - 1) * 0.5;
+  out.baseline = b;
+  return true;
+}
+
+void distort_point(const std::array<double, 8>& D, double x, double y, double& xd, double& yd) {
+  const double r2 = x * x + y * y;
+  const double radial = (1 + r2 * (D[0] + r2 * (D[1] + r2 * D[4]))) / (1 + r2 * (D[5] + r2 * (D[6] + r2 * D[7])));
+  xd = x * radial + 2 * D[2] * x * y + D[3] * (r2 + 2 * x * x);
+  yd = y * radial + D[2] * (r2 + 2 * y * y) + 2 * D[3] * x * y;
+}
+
+void undistort_point(const std::array<double, 8>& D, double xd, double yd, double& x, double& y) {
+  x = xd;
+  y = yd;
+  for (int i = 0; i < 50; ++i) {
+    const double r2 = x * x + y * y;
+    const double inv = (1 + r2 * (D[5] + r2 * (D[6] + r2 * D[7]))) / (1 + r2 * (D[0] + r2 * (D[1] + r2 * D[4])));
+    const double dx = 2 * D[2] * x * y + D[3] * (r2 + 2 * x * x);
+    const double dy = D[2] * (r2 + 2 * y * y) + 2 * D[3] * x * y;
+    x = (xd - dx) * inv;
+    y = (yd - dy) * inv;
+  }
+}
+
+void RemapTable::set(int i, double sx, double sy, bool ok) {
+  Entry& e = entries_[static_cast<std::size_t>(i)];
+  e = Entry{-1, -1, 0, 0};
+  if (!ok || !(sx >= 0) || !(sy >= 0) || sx > src_width_ - 1 || sy > src_height_ - 1) return;
+  const long fx_q8 = std::lround(sx * 256.0);
+  const long fy_q8 = std::lround(sy * 256.0);
+  long x0 = fx_q8 >> 8, y0 = fy_q8 >> 8;
+  long wx = fx_q8 & 255, wy = fy_q8 & 255;
+  // Keep the 2x2 neighbourhood inside the source: a sample on the last column/row uses weight 256.
+  if (x0 >= src_width_ - 1) { x0 = src_width_ - 2; wx = 256; }
+  if (y0 >= src_height_ - 1) { y0 = src_height_ - 2; wy = 256; }
+  e.x_px = static_cast<std::int16_t>(x0);
+  e.y_px = static_cast<std::int16_t>(y0);
+  e.wx_q8 = static_cast<std::uint16_t>(wx);
+  e.wy_q8 = static_cast<std::uint16_t>(wy);
+}
+
+void RemapTable::apply(const std::uint8_t* src, std::size_t src_stride, std::uint8_t* dst, std::size_t dst_stride,
+                       int ch) const {
+  const Entry* e = entries_.data();
+  for (int v = 0; v < height_; ++v) {
+    std::uint8_t* out = dst + static_cast<std::size_t>(v) * dst_stride;
+    for (int u = 0; u < width_; ++u, ++e, out += ch) {
+      if (e->x_px < 0) {
+        for (int k = 0; k < ch; ++k) out[k] = 0;
+        continue;
+      }
+      const std::size_t sy = static_cast<std::size_t>(e->y_px);
+      const std::size_t sx = static_cast<std::size_t>(e->x_px);
+      const std::uint8_t* p = src + sy * src_stride + sx * static_cast<std::size_t>(ch);
+      const std::uint8_t* q = p + src_stride;
+      const std::uint32_t wx = e->wx_q8, wy = e->wy_q8;
+      for (int k = 0; k < ch; ++k) {
+        const std::uint32_t top = p[k] * (256u - wx) + p[k + ch] * wx;
+        const std::uint32_t bot = q[k] * (256u - wx) + q[k + ch] * wx;
+        out[k] = static_cast<std::uint8_t>((top * (256u - wy) + bot * wy + 32768u) >> 16);
+      }
+    }
+  }
+}
+
+double RemapTable::valid_fraction() const {
+  if (entries_.empty()) return 0;
+  std::size_t n = 0;
+  for (const Entry& e : entries_) n += e.x_px >= 0;
+  return static_cast<double>(n) / static_cast<double>(entries_.size());
+}
+
+void build_rectify_map(const StereoCalibration& c, const Rectification& r, int which, RemapTable& out) {
+  const Mat3 Ri = to_mat(which == 0 ? r.R1 : r.R2).transpose();
+  const std::array<double, 9>& K = which == 0 ? c.K1 : c.K2;
+  const std::array<double, 8>& D = which == 0 ? c.D1 : c.D2;
+  out.build(c.width, c.height, c.width, c.height, [&](double u, double v, double& sx, double& sy) {
+    const Eigen::Vector3d X = Ri * Eigen::Vector3d((u - r.cx_px) / r.focal_px, (v - r.cy_px) / r.focal_px, 1.0);
+    if (X.z() <= 1e-9) return false;
+    double xd = 0, yd = 0;
+    distort_point(D, X.x() / X.z(), X.y() / X.z(), xd, yd);
+    sx = K[0] * xd + K[1] * yd + K[2];
+    sy = K[4] * yd + K[5];
+    return true;
+  });
+}
+
+void build_distort_map(const StereoCalibration& c, const Rectification& r, int which, double f_px, double cx_px,
+                       double cy_px, RemapTable& out) {
+  const Mat3 Ri = to_mat(which == 0 ? r.R1 : r.R2);
+  const std::array<double, 9>& K = which == 0 ? c.K1 : c.K2;
+  const std::array<double, 8>& D = which == 0 ? c.D1 : c.D2;
+  out.build(c.width, c.height, c.width, c.height, [&](double u, double v, double& sx, double& sy) {
+    const double yd = (v - K[5]) / K[4];
+    const double xd = (u - K[2] - K[1] * yd) / K[0];
+    double x = 0, y = 0;
+    undistort_point(D, xd, yd, x, y);
+    const Eigen::Vector3d Y = Ri * Eigen::Vector3d(x, y, 1.0);
+    if (Y.z() <= 1e-9) return false;
+    sx = f_px * Y.x() / Y.z() + cx_px;
+    sy = f_px * Y.y() / Y.z() + cy_px;
+    return true;
+  });
+}
+
+}  // namespace hc::drivers

@@ -1,0 +1,197 @@
+// firmware/src/background.cpp — running-median learning, then Moro's auto-adaptive per-pixel threshold.
+//
+// Per sample (pixel x channel): background bg_q8 and spread sp_q8 (mean absolute deviation), both in
+// 1/256 grey level, uint16. All integer; one pass over the frame per apply().
+#pragma GCC optimize("O3")
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <new>
+
+#include "firmware/background.hpp"
+#include "firmware/capacity.hpp"
+#include "firmware/shadow.hpp"
+#include "firmware/front_vec.hpp"
+
+namespace hc::fw {
+
+struct BackgroundModel::State {
+  int w = 0, h = 0, c = 0;
+  BackgroundParams p;
+  int frames_learned = 0;   // frames seen since the last (re)learn start
+  bool learning = true;
+  bool seeded = false;      // the first frame has initialised bg
+  int global_run = 0;       // consecutive frames with most pixels foreground
+  std::uint32_t global_changes = 0;
+  std::uint32_t fg_px = 0;
+  std::unique_ptr<std::uint16_t[]> bg_q8, sp_q8;
+  std::unique_ptr<std::uint8_t[]> bg8;  // background() image, rows packed
+  std::unique_ptr<std::uint8_t[]> exceed, pixel_fg;  // one row of samples: scratch for apply()
+};
+
+BackgroundModel::BackgroundModel() = default;
+BackgroundModel::~BackgroundModel() = default;
+BackgroundModel::BackgroundModel(BackgroundModel&&) noexcept = default;
+BackgroundModel& BackgroundModel::operator=(BackgroundModel&&) noexcept = default;
+
+bool BackgroundModel::init(int width, int height, int channels, const BackgroundParams& p) {
+  if (width <= 0 || height <= 0 || width > hc::cap::kMaxWidth || height > hc::cap::kMaxHeight) return false;
+  if (channels != 1 && channels != 3) return false;
+  if (p.learn_frames < 1 || p.rate_shift_bg < 0 || p.rate_shift_bg > 15 || p.rate_shift_fg < p.rate_shift_bg ||
+      p.rate_shift_fg > 15 || p.min_threshold < 0 || p.min_threshold > 255 || p.k_sigma_q4 < 0 ||
+      p.k_sigma_q4 > 1024 || p.learn_step < 1 || p.learn_step > 255 || p.global_change_pct < 1 ||
+      p.global_change_pct > 100 || p.global_change_frames < 0)
+    return false;
+  auto s = std::unique_ptr<State>(new (std::nothrow) State);
+  if (!s) return false;
+  const std::size_t n = static_cast<std::size_t>(width) * height * channels;
+  s->bg_q8.reset(new (std::nothrow) std::uint16_t[n]());
+  s->sp_q8.reset(new (std::nothrow) std::uint16_t[n]());
+  s->bg8.reset(new (std::nothrow) std::uint8_t[n]());
+  s->exceed.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * channels]);
+  s->pixel_fg.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * channels]);
+  if (!s->bg_q8 || !s->sp_q8 || !s->bg8 || !s->exceed || !s->pixel_fg) return false;
+  s->w = width;
+  s->h = height;
+  s->c = channels;
+  s->p = p;
+  s_ = std::move(s);
+  return true;
+}
+
+namespace {
+
+constexpr int kMinLearnStep_q8 = 32;  // 1/8 grey level
+
+// One row while learning: running median (clamped step), spread from clipped deviations.
+HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+               std::uint8_t* __restrict bg8, int n, bool first, int step_q8, int dev_cap_q8) {
+  if (first) {
+    for (int i = 0; i < n; ++i) {
+      bg[i] = static_cast<std::uint16_t>(in[i] << 8);
+      sp[i] = 0;
+      bg8[i] = in[i];
+    }
+    return;
+  }
+  for (int i = 0; i < n; ++i) {
+    const int diff = (in[i] << 8) - bg[i];
+    const int b = bg[i] + std::clamp(diff, -step_q8, step_q8);
+    bg[i] = static_cast<std::uint16_t>(b);
+    const int ad = std::min(std::abs(diff), dev_cap_q8);
+    sp[i] = static_cast<std::uint16_t>(sp[i] + ((ad - sp[i]) >> 3));
+    bg8[i] = static_cast<std::uint8_t>((b + 128) >> 8);
+  }
+}
+
+// Pass A: per sample, outside the adaptive threshold?
+HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
+                       const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
+  for (int i = 0; i < n; ++i) {
+    const int ad = std::abs((in[i] << 8) - bg[i]);
+    const int thr = std::max(min_thr_q8, (k_q4 * sp[i]) >> 4);
+    f[i] = ad > thr ? 1 : 0;
+  }
+}
+
+// Pass C: per sample update; fs[i] = 1 where the sample's pixel is foreground.
+HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+                       std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  const int hb = (1 << sb) >> 1, hf = (1 << sf) >> 1;
+  for (int i = 0; i < n; ++i) {
+    const int diff = (in[i] << 8) - bg[i];
+    const int step = fs[i] ? (diff + hf) >> sf : (diff + hb) >> sb;
+    const int b = std::clamp(bg[i] + step, 0, 0xFF00);
+    bg[i] = static_cast<std::uint16_t>(b);
+    bg8[i] = static_cast<std::uint8_t>((b + 128) >> 8);
+    const int ad = std::abs(diff);
+    const int s = sp[i];
+    sp[i] = static_cast<std::uint16_t>(fs[i] ? s : s + ((ad - s) >> sb));
+  }
+}
+
+// Pass B: a pixel is foreground when any channel is; returns the row's foreground pixels.
+template <int C>
+int combine_row(const std::uint8_t* __restrict f, std::uint8_t* __restrict fs, std::uint8_t* __restrict mask, int w) {
+  int count = 0;
+  for (int x = 0; x < w; ++x) {
+    std::uint8_t pf = 0;
+    for (int c = 0; c < C; ++c) pf = static_cast<std::uint8_t>(pf | f[x * C + c]);
+    for (int c = 0; c < C; ++c) fs[x * C + c] = pf;
+    mask[x] = pf ? kLabelForeground : kLabelBackground;
+    count += pf;
+  }
+  return count;
+}
+
+}  // namespace
+
+void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::uint8_t> fg_mask) {
+  State& s = *s_;
+  if (!frame.valid() || frame.width != s.w || frame.height != s.h || frame.channels != s.c || !fg_mask.valid() ||
+      fg_mask.width != s.w || fg_mask.height != s.h)
+    return;
+  const int rowlen = s.w * s.c;
+  const BackgroundParams& p = s.p;
+  if (s.learning) {
+    const bool first = !s.seeded;
+    s.seeded = true;
+    // The median's step shrinks linearly over the learning period: big steps clear whatever the
+    // seed frame held (people), small steps at the end keep late walkers from sticking.
+    const int step_q8 = std::max(kMinLearnStep_q8, (p.learn_step << 8) * (p.learn_frames - s.frames_learned) /
+                                                       p.learn_frames);
+    for (int y = 0; y < s.h; ++y) {
+      const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
+      learn_row(frame.row(y), s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, rowlen, first, step_q8,
+                (4 * std::max(p.min_threshold, 1)) << 8);
+      std::memset(fg_mask.row(y), kLabelBackground, static_cast<std::size_t>(s.w));
+    }
+    s.fg_px = 0;
+    if (++s.frames_learned >= p.learn_frames) s.learning = false;
+    return;
+  }
+  std::uint32_t count = 0;
+  std::uint8_t* f = s.exceed.get();
+  std::uint8_t* fs = s.pixel_fg.get();
+  for (int y = 0; y < s.h; ++y) {
+    const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
+    const std::uint8_t* in = frame.row(y);
+    exceed_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
+    count += static_cast<std::uint32_t>(s.c == 3 ? combine_row<3>(f, fs, fg_mask.row(y), s.w)
+                                                 : combine_row<1>(f, fs, fg_mask.row(y), s.w));
+    update_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, fs, rowlen, p.rate_shift_bg,
+               p.rate_shift_fg);
+  }
+  s.fg_px = count;
+  // A global change (gain step, lights switched): most pixels foreground at once for a few frames.
+  const std::uint64_t npx = static_cast<std::uint64_t>(s.w) * s.h;
+  if (p.global_change_frames > 0 && static_cast<std::uint64_t>(count) * 100 > npx * p.global_change_pct) {
+    if (++s.global_run >= p.global_change_frames) {
+      ++s.global_changes;
+      relearn();
+    }
+  } else {
+    s.global_run = 0;
+  }
+}
+
+ImageView<const std::uint8_t> BackgroundModel::background() const {
+  if (!s_) return {};
+  return {s_->bg8.get(), s_->w, s_->h, s_->w * s_->c, s_->c};
+}
+
+// Relearning reseeds from the next frame, then runs the running median again.
+void BackgroundModel::relearn() {
+  if (!s_) return;
+  s_->learning = true;
+  s_->seeded = false;
+  s_->frames_learned = 0;
+  s_->global_run = 0;
+}
+
+bool BackgroundModel::learning() const { return s_ ? s_->learning : true; }
+std::uint32_t BackgroundModel::global_changes() const { return s_ ? s_->global_changes : 0; }
+std::uint32_t BackgroundModel::foreground_px() const { return s_ ? s_->fg_px : 0; }
+
+}  // namespace hc::fw

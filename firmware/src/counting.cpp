@@ -1,0 +1,138 @@
+// firmware/src/counting.cpp — the count-line rule of counting.hpp (hysteresis, U-turns, hand-over on ID switches).
+#include "firmware/counting.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace hc::fw {
+
+bool Counter::init(const CountLineDef* lines, int n_lines, const ZoneDef*, int n_zones) {
+  if (n_lines < 0 || n_lines > hc::cap::kMaxLines || n_zones < 0 || n_zones > hc::cap::kMaxZones) return false;
+  for (int i = 0; i < n_lines; ++i) {
+    const CountLineDef& l = lines[i];
+    // Configuration time: double precision geometry, then fixed point.
+    const double ex = l.p1.x_mm - l.p0.x_mm, ey = l.p1.y_mm - l.p0.y_mm, ez = l.p1.z_mm - l.p0.z_mm;
+    const double len2 = ex * ex + ey * ey + ez * ez;
+    if (len2 < 1.0) return false;
+    const double wx = l.in_side.x_mm - l.p0.x_mm, wy = l.in_side.y_mm - l.p0.y_mm, wz = l.in_side.z_mm - l.p0.z_mm;
+    const double we = (wx * ex + wy * ey + wz * ez) / len2;
+    const double nx = wx - we * ex, ny = wy - we * ey, nz = wz - we * ez;
+    const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+    if (nn < 1.0) return false;  // in_side on the line: no "in" direction
+    Geo& g = geo_[i];
+    g.p0 = l.p0;
+    g.dx = static_cast<std::int64_t>(ex);
+    g.dy = static_cast<std::int64_t>(ey);
+    g.dz = static_cast<std::int64_t>(ez);
+    g.len2 = g.dx * g.dx + g.dy * g.dy + g.dz * g.dz;
+    g.nx_q16 = std::llround(nx / nn * 65536.0);
+    g.ny_q16 = std::llround(ny / nn * 65536.0);
+    g.nz_q16 = std::llround(nz / nn * 65536.0);
+    // Floor plane normal (p1 - p0) x (in_side - p0).
+    const double fx = ey * wz - ez * wy, fy = ez * wx - ex * wz, fz = ex * wy - ey * wx;
+    const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
+    g.fx_q16 = std::llround(fx / fn * 65536.0);
+    g.fy_q16 = std::llround(fy / fn * 65536.0);
+    g.fz_q16 = std::llround(fz / fn * 65536.0);
+    g.hysteresis_mm = l.hysteresis_mm;
+    g.min_height_mm = l.min_height_mm;
+  }
+  n_lines_ = n_lines;
+  reset();
+  return true;
+}
+
+void Counter::reset() {
+  for (Slot& s : slots_) s = Slot{};
+  for (Lost& l : lost_) l = Lost{};
+  frame_ = 1;
+}
+
+void Counter::line_coords(int line, const Vec3Mm& p, std::int64_t& s_mm, bool& within) const {
+  const Geo& g = geo_[line];
+  const std::int64_t rx = std::int64_t{p.x_mm} - g.p0.x_mm, ry = std::int64_t{p.y_mm} - g.p0.y_mm,
+                     rz = std::int64_t{p.z_mm} - g.p0.z_mm;
+  const std::int64_t s_q16 = g.nx_q16 * rx + g.ny_q16 * ry + g.nz_q16 * rz;
+  s_mm = s_q16 >= 0 ? (s_q16 + 32768) >> 16 : -((-s_q16 + 32768) >> 16);
+  const std::int64_t num = rx * g.dx + ry * g.dy + rz * g.dz;
+  within = num >= 0 && num <= g.len2;
+}
+
+void Counter::begin_frame() {
+  for (Slot& s : slots_) s.seen = false;
+}
+
+std::int32_t Counter::height_above_floor(int line, const Vec3Mm& head) const {
+  const Geo& g = geo_[line];
+  const std::int64_t h_q16 = g.fx_q16 * (std::int64_t{head.x_mm} - g.p0.x_mm) +
+                             g.fy_q16 * (std::int64_t{head.y_mm} - g.p0.y_mm) +
+                             g.fz_q16 * (std::int64_t{head.z_mm} - g.p0.z_mm);
+  return static_cast<std::int32_t>((h_q16 < 0 ? -h_q16 : h_q16) >> 16);
+}
+
+int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity) {
+  if (slot < 0 || slot >= hc::cap::kMaxTracks || id == 0) return 0;
+  Slot& s = slots_[slot];
+  if (s.id != id) {  // a new person in this row: fresh sides, or the sides of a track just lost nearby
+    s = Slot{};
+    s.id = id;
+    int best = -1;
+    std::int64_t best_d2 = std::int64_t{kHandoverMm} * kHandoverMm;
+    for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
+      const Lost& l = lost_[i];
+      if (l.frame == 0 || frame_ - l.frame > kHandoverFrames) continue;
+      const std::int64_t dx = pos.x_mm - l.last.x_mm, dy = pos.y_mm - l.last.y_mm, dz = pos.z_mm - l.last.z_mm;
+      const std::int64_t d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 <= best_d2) {
+        best_d2 = d2;
+        best = i;
+      }
+    }
+    if (best >= 0) {
+      for (int k = 0; k < hc::cap::kMaxLines; ++k) s.side[k] = lost_[best].side[k];
+      lost_[best] = Lost{};
+      ++handovers_;
+    }
+  }
+  s.seen = true;
+  s.last = pos;
+  int n = 0;
+  for (int li = 0; li < n_lines_; ++li) {
+    const Geo& g = geo_[li];
+    std::int64_t s_mm = 0;
+    bool within = false;
+    line_coords(li, pos, s_mm, within);
+    std::int8_t now = s.side[li];
+    if (s_mm >= g.hysteresis_mm) now = 1;
+    else if (s_mm <= -g.hysteresis_mm) now = -1;
+    if (now == s.side[li]) continue;
+    const std::int8_t before = s.side[li];
+    s.side[li] = now;
+    if (before == 0 || !within) continue;  // first side seen, or passing beside the segment
+    if (g.min_height_mm > 0 && height_above_floor(li, head) < g.min_height_mm) continue;
+    if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), now > 0};
+  }
+  return n;
+}
+
+void Counter::end_frame() {
+  for (Slot& s : slots_) {
+    if (s.id == 0 || s.seen) continue;
+    // Retire into the hand-over table (oldest record replaced when full).
+    int slot = 0;
+    for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
+      if (lost_[i].frame == 0 || frame_ - lost_[i].frame > kHandoverFrames) {
+        slot = i;
+        break;
+      }
+      if (lost_[i].frame < lost_[slot].frame) slot = i;
+    }
+    lost_[slot].frame = frame_;
+    lost_[slot].last = s.last;
+    for (int k = 0; k < hc::cap::kMaxLines; ++k) lost_[slot].side[k] = s.side[k];
+    s = Slot{};
+  }
+  ++frame_;
+}
+
+}  // namespace hc::fw

@@ -1,0 +1,255 @@
+// firmware/src/labeling.cpp — disparity-aware connected components (union-find over a fixed table) and 3D measurement.
+#include "firmware/labeling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace hc::fw {
+
+namespace {
+constexpr std::int64_t div_round(std::int64_t n, std::int64_t d) {  // d > 0
+  return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
+}
+std::int32_t clamp32(std::int64_t v) {
+  return static_cast<std::int32_t>(std::clamp<std::int64_t>(v, -2000000000, 2000000000));
+}
+}  // namespace
+
+StereoGeometry StereoGeometry::make(double baseline_mm, double focal_px, double cx_px, double cy_px) {
+  StereoGeometry g;
+  g.baseline_q8 = static_cast<std::int64_t>(std::lround(baseline_mm * 256.0));
+  g.focal_q8 = static_cast<std::int64_t>(std::lround(focal_px * 256.0));
+  g.cx_q4 = static_cast<std::int32_t>(std::lround(cx_px * 16.0));
+  g.cy_q4 = static_cast<std::int32_t>(std::lround(cy_px * 16.0));
+  return g;
+}
+
+bool measure_point(const StereoGeometry& g, std::int32_t u_q4, std::int32_t v_q4, std::int32_t d_q4, std::int32_t& x_mm,
+                   std::int32_t& y_mm, std::int32_t& z_mm) {
+  if (d_q4 <= 0) return false;
+  // z = b f / d: (b_q8 / 256) (f_q8 / 256) / (d_q4 / 16)
+  z_mm = clamp32(div_round(g.baseline_q8 * g.focal_q8 * 16, std::int64_t{65536} * d_q4));
+  // x = z (u - u0) / f = b (u - u0) / d: (b_q8 / 256) ((u_q4 - cx_q4) / 16) / (d_q4 / 16)
+  x_mm = clamp32(div_round(g.baseline_q8 * (u_q4 - g.cx_q4), std::int64_t{256} * d_q4));
+  y_mm = clamp32(div_round(g.baseline_q8 * (v_q4 - g.cy_q4), std::int64_t{256} * d_q4));
+  return true;
+}
+
+std::int32_t pixels_to_mm(const StereoGeometry& g, std::int32_t px, std::int32_t d_q4) {
+  if (d_q4 <= 0) return 0;
+  return clamp32(div_round(g.baseline_q8 * px * 16, std::int64_t{256} * d_q4));
+}
+
+struct Labeler::Storage {
+  std::int32_t labels[hc::cap::kMaxPixels];              // provisional label per pixel, 0 = none
+  std::int32_t parent[kMaxProvisionalLabels + 1];        // union-find forest; parent[l] <= l
+  std::int32_t count[kMaxProvisionalLabels + 1];         // pixels per provisional label
+  std::int32_t region_of[kMaxProvisionalLabels + 1];     // root label -> output region index, -1 = none
+  std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
+  std::int32_t root_of_region[hc::cap::kMaxRegions];
+};
+
+Labeler::Labeler() = default;
+Labeler::~Labeler() = default;
+
+bool Labeler::init(int width, int height, const LabelParams& p) {
+  if (width <= 0 || height <= 0 || width > hc::cap::kMaxWidth || height > hc::cap::kMaxHeight) return false;
+  if (p.disparity_step_q4 < 0 || p.min_region_px < 1 || p.min_fragment_px < 1 || p.merge_mm < 0) return false;
+  if (!s_) s_ = std::make_unique<Storage>();
+  width_ = width;
+  height_ = height;
+  p_ = p;
+  return true;
+}
+
+std::int32_t Labeler::find(std::int32_t a) {
+  std::int32_t r = a;
+  while (s_->parent[r] != r) r = s_->parent[r];
+  while (s_->parent[a] != r) {  // path compression
+    const std::int32_t next = s_->parent[a];
+    s_->parent[a] = r;
+    a = next;
+  }
+  return r;
+}
+
+std::int32_t Labeler::join(std::int32_t a, std::int32_t b) {
+  const std::int32_t ra = find(a), rb = find(b);
+  if (ra == rb) return ra;
+  const std::int32_t lo = std::min(ra, rb), hi = std::max(ra, rb);
+  s_->parent[hi] = lo;  // the smaller label stays root, so parent[l] <= l always holds
+  return lo;
+}
+
+int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_capacity) {
+  Storage& s = *s_;
+  n_labels_ = 0;
+  overflow_px_ = 0;
+  dropped_regions_ = 0;
+  if (!disp.valid() || disp.width != width_ || disp.height != height_ || out_capacity <= 0) return 0;
+  const int w = width_, h = height_;
+  const int step = p_.disparity_step_q4;
+  const auto close = [step](int a, int b) { return std::abs(a - b) <= step; };
+
+  // Pass 1: provisional labels, equivalences, pixel counts.
+  for (int y = 0; y < h; ++y) {
+    const std::uint16_t* d = disp.row(y);
+    const std::uint16_t* dn = y > 0 ? disp.row(y - 1) : nullptr;
+    std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
+    const std::int32_t* labn = y > 0 ? lab - w : nullptr;
+    for (int x = 0; x < w; ++x) {
+      const int dv = d[x];
+      if (dv == 0) {
+        lab[x] = 0;
+        continue;
+      }
+      std::int32_t l = 0;
+      const auto consider = [&](std::int32_t nl, int nd) {
+        if (nl == 0 || !close(dv, nd)) return;
+        l = l == 0 ? nl : join(l, nl);
+      };
+      if (x > 0) consider(lab[x - 1], d[x - 1]);
+      if (dn) {
+        if (x > 0) consider(labn[x - 1], dn[x - 1]);
+        consider(labn[x], dn[x]);
+        if (x + 1 < w) consider(labn[x + 1], dn[x + 1]);
+      }
+      if (l == 0) {
+        if (n_labels_ >= kMaxProvisionalLabels) {  // table full: this pixel stays unlabeled
+          ++overflow_px_;
+          lab[x] = 0;
+          continue;
+        }
+        l = ++n_labels_;
+        s.parent[l] = l;
+        s.count[l] = 0;
+      }
+      lab[x] = l;
+      ++s.count[l];
+    }
+  }
+
+  // Resolve: counts to roots (parent[l] <= l, so roots are final after one pass), pick regions.
+  for (std::int32_t l = n_labels_; l >= 1; --l) {
+    const std::int32_t r = find(l);
+    if (r != l) s.count[r] += s.count[l];
+  }
+  int n_out = 0;
+  for (std::int32_t l = 1; l <= n_labels_; ++l) {
+    s.region_of[l] = -1;
+    if (s.parent[l] != l || s.count[l] < p_.min_fragment_px) continue;
+    int slot = n_out;
+    if (n_out >= out_capacity) {  // full: the smallest region kept so far gives way to a larger one
+      int smallest = 0;
+      for (int i = 1; i < n_out; ++i)
+        if (s.count[s.root_of_region[i]] < s.count[s.root_of_region[smallest]]) smallest = i;
+      ++dropped_regions_;
+      if (s.count[s.root_of_region[smallest]] >= s.count[l]) continue;
+      s.region_of[s.root_of_region[smallest]] = -1;
+      slot = smallest;
+    } else {
+      ++n_out;
+    }
+    s.region_of[l] = slot;
+    s.root_of_region[slot] = l;
+  }
+  for (std::int32_t l = 1; l <= n_labels_; ++l)
+    if (s.parent[l] != l) s.region_of[l] = s.region_of[s.parent[l]];  // parent is already a root here
+  for (int i = 0; i < n_out; ++i) {
+    s.sum_u[i] = s.sum_v[i] = s.sum_d[i] = 0;
+    out[i] = Region{};
+    out[i].min_u = static_cast<std::int16_t>(w);
+    out[i].min_v = static_cast<std::int16_t>(h);
+    out[i].max_u = out[i].max_v = -1;
+  }
+  if (n_out == 0) return 0;
+
+  // Pass 2: statistics per region.
+  for (int y = 0; y < h; ++y) {
+    const std::uint16_t* d = disp.row(y);
+    const std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      if (lab[x] == 0) continue;
+      const int r = s.region_of[lab[x]];
+      if (r < 0) continue;
+      Region& g = out[r];
+      ++g.n_px;
+      s.sum_u[r] += x;
+      s.sum_v[r] += y;
+      s.sum_d[r] += d[x];
+      g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x));
+      g.max_u = std::max<std::int16_t>(g.max_u, static_cast<std::int16_t>(x));
+      g.min_v = std::min<std::int16_t>(g.min_v, static_cast<std::int16_t>(y));
+      g.max_v = std::max<std::int16_t>(g.max_v, static_cast<std::int16_t>(y));
+    }
+  }
+  for (int i = 0; i < n_out; ++i) {
+    Region& g = out[i];
+    const std::int64_t n = std::max(1, g.n_px);
+    g.cog_u_q4 = static_cast<std::int32_t>(div_round(s.sum_u[i] * 16, n));
+    g.cog_v_q4 = static_cast<std::int32_t>(div_round(s.sum_v[i] * 16, n));
+    g.disparity_q4 = static_cast<std::int32_t>(div_round(s.sum_d[i], n));
+  }
+  return n_out;
+}
+
+int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regions, int n_regions,
+                    Measurement* out, int out_capacity, std::uint32_t* dropped, int* n_merged) {
+  // Merge fragments: O(n^2) over at most kMaxRegions regions, repeated until nothing merges (each
+  // merge removes one region, so at most n rounds; in practice one or two).
+  bool merged = p.merge_mm > 0;
+  while (merged) {
+    merged = false;
+    for (int i = 0; i < n_regions && !merged; ++i) {
+      std::int32_t xi, yi, zi;
+      if (!measure_point(g, regions[i].cog_u_q4, regions[i].cog_v_q4, regions[i].disparity_q4, xi, yi, zi)) continue;
+      for (int j = i + 1; j < n_regions; ++j) {
+        Region& a = regions[i];
+        const Region& b = regions[j];
+        if (b.max_u + 1 < a.min_u || a.max_u + 1 < b.min_u) continue;  // columns do not overlap
+        std::int32_t xj, yj, zj;
+        if (!measure_point(g, b.cog_u_q4, b.cog_v_q4, b.disparity_q4, xj, yj, zj)) continue;
+        if (std::abs(xi - xj) > p.merge_mm || std::abs(zi - zj) > p.merge_mm) continue;
+        const std::int64_t na = a.n_px, nb = b.n_px, n = na + nb;
+        a.cog_u_q4 = static_cast<std::int32_t>(div_round(a.cog_u_q4 * na + b.cog_u_q4 * nb, n));
+        a.cog_v_q4 = static_cast<std::int32_t>(div_round(a.cog_v_q4 * na + b.cog_v_q4 * nb, n));
+        a.disparity_q4 = static_cast<std::int32_t>(div_round(a.disparity_q4 * na + b.disparity_q4 * nb, n));
+        a.n_px = static_cast<std::int32_t>(n);
+        a.min_u = std::min(a.min_u, b.min_u);
+        a.max_u = std::max(a.max_u, b.max_u);
+        a.min_v = std::min(a.min_v, b.min_v);
+        a.max_v = std::max(a.max_v, b.max_v);
+        regions[j] = regions[--n_regions];
+        merged = true;
+        break;
+      }
+    }
+  }
+  if (n_merged) *n_merged = n_regions;
+  int n = 0;
+  for (int i = 0; i < n_regions; ++i) {
+    const Region& r = regions[i];
+    if (r.n_px < p.min_region_px) continue;
+    Measurement m;
+    if (!measure_point(g, r.cog_u_q4, r.cog_v_q4, r.disparity_q4, m.x_mm, m.y_mm, m.z_mm)) continue;
+    m.u_q4 = r.cog_u_q4;
+    m.v_q4 = r.cog_v_q4;
+    m.d_q4 = r.disparity_q4;
+    m.n_px = r.n_px;
+    m.width_mm = pixels_to_mm(g, r.max_u - r.min_u + 1, r.disparity_q4);
+    m.height_mm = pixels_to_mm(g, r.max_v - r.min_v + 1, r.disparity_q4);
+    std::int32_t tx, tz;
+    measure_point(g, r.cog_u_q4, r.min_v * 16, r.disparity_q4, tx, m.top_y_mm, tz);
+    if (m.height_mm < p.min_height_mm || m.height_mm > p.max_height_mm) continue;
+    if (m.width_mm < p.min_width_mm || m.width_mm > p.max_width_mm) continue;
+    if (n >= out_capacity) {
+      if (dropped) ++*dropped;
+      continue;
+    }
+    out[n++] = m;
+  }
+  return n;
+}
+
+}  // namespace hc::fw

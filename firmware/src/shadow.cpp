@@ -1,0 +1,155 @@
+// firmware/src/shadow.cpp — Eq. (1) cast-shadow test in integer arithmetic (see shadow.hpp, docs/vision.md).
+#pragma GCC optimize("O3")
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "firmware/capacity.hpp"
+#include "firmware/shadow.hpp"
+
+namespace hc::fw {
+
+namespace {
+constexpr std::uint16_t kNoRatio = 0xFFFF;  // ratio map: pixel is not foreground
+constexpr std::uint16_t kThetaInf = 0xFFFF; // theta = infinity (outside the cone / not foreground)
+constexpr int kMaxSum = 3 * 255;
+constexpr int kPsiGain = 4;
+constexpr int kLambdaGain = 8;
+constexpr int kTermCap_q8 = 4 * 256;        // Psi, Lambda saturate here
+}  // namespace
+
+struct ShadowDetector::State {
+  int w = 0, h = 0, c = 0;
+  ShadowParams p;
+  int min_ratio_q8 = 0;
+  std::uint32_t recip_q16[kMaxSum + 1] = {};       // 65536 / s, s >= 1
+  std::unique_ptr<std::uint16_t[]> ratio_q8;       // w x h, kNoRatio where not foreground
+  std::unique_ptr<std::uint16_t[]> theta_q8;       // w x h, previous theta, kThetaInf = infinity
+};
+
+ShadowDetector::ShadowDetector() = default;
+ShadowDetector::~ShadowDetector() = default;
+ShadowDetector::ShadowDetector(ShadowDetector&&) noexcept = default;
+ShadowDetector& ShadowDetector::operator=(ShadowDetector&&) noexcept = default;
+
+bool ShadowDetector::init(int width, int height, int channels, const ShadowParams& p) {
+  if (width <= 0 || height <= 0 || width > hc::cap::kMaxWidth || height > hc::cap::kMaxHeight) return false;
+  if (channels != 1 && channels != 3) return false;
+  if (p.alpha_q8 < 0 || p.beta_q8 < 0 || p.alpha_q8 + p.beta_q8 <= 0 || p.alpha_q8 + p.beta_q8 > 256) return false;
+  if (p.gamma_q8 <= 256 || p.gamma_q8 > 256 * 256 || p.threshold_q8 < 0 || p.max_ratio_q8 < 1 || p.max_ratio_q8 > 1024)
+    return false;
+  auto s = std::unique_ptr<State>(new (std::nothrow) State);
+  if (!s) return false;
+  const std::size_t n = static_cast<std::size_t>(width) * height;
+  s->ratio_q8.reset(new (std::nothrow) std::uint16_t[n]);
+  s->theta_q8.reset(new (std::nothrow) std::uint16_t[n]);
+  if (!s->ratio_q8 || !s->theta_q8) return false;
+  std::fill(s->theta_q8.get(), s->theta_q8.get() + n, kThetaInf);
+  for (int i = 1; i <= kMaxSum; ++i) s->recip_q16[i] = 65536u / static_cast<std::uint32_t>(i);
+  s->w = width;
+  s->h = height;
+  s->c = channels;
+  s->p = p;
+  s->min_ratio_q8 = (256 * 256 + p.gamma_q8 - 1) / p.gamma_q8;
+  s_ = std::move(s);
+  return true;
+}
+
+void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const std::uint8_t> background,
+                           ImageView<std::uint8_t> labels) {
+  State& s = *s_;
+  if (!s.p.enabled) return;
+  if (!frame.valid() || !background.valid() || !labels.valid() || frame.width != s.w || frame.height != s.h ||
+      frame.channels != s.c || background.width != s.w || background.height != s.h || background.channels != s.c ||
+      labels.width != s.w || labels.height != s.h)
+    return;
+  const int w = s.w, h = s.h, C = s.c;
+  const std::uint32_t* recip = s.recip_q16;
+
+  // Pass 1: luminance ratio of every foreground pixel (needed for its neighbours' Psi).
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* __restrict lab = labels.row(y);
+    const std::uint8_t* __restrict in = frame.row(y);
+    const std::uint8_t* __restrict bg = background.row(y);
+    std::uint16_t* __restrict rat = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      if (lab[x] != kLabelForeground) {
+        rat[x] = kNoRatio;
+        continue;
+      }
+      int si = 0, sb = 0;
+      for (int c = 0; c < C; ++c) {
+        si += in[x * C + c];
+        sb += bg[x * C + c];
+      }
+      const std::uint32_t r = sb == 0 ? 0xFFFEu : std::min<std::uint32_t>((si * recip[sb] + 128) >> 8, 0xFFFEu);
+      rat[x] = static_cast<std::uint16_t>(r);
+    }
+  }
+
+  // Pass 2: Eq. (1) at each foreground pixel.
+  const ShadowParams& p = s.p;
+  const int ab = p.alpha_q8 + p.beta_q8;
+  const int keep = 256 - ab;
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* __restrict lab = labels.row(y);
+    const std::uint8_t* __restrict in = frame.row(y);
+    const std::uint8_t* __restrict bg = background.row(y);
+    const std::uint16_t* rat = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(y) * w;
+    std::uint16_t* __restrict th = s.theta_q8.get() + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const int r = rat[x];
+      if (r == kNoRatio) {
+        th[x] = kThetaInf;
+        continue;
+      }
+      if (r < s.min_ratio_q8 || r >= p.max_ratio_q8) {
+        th[x] = kThetaInf;
+        continue;
+      }
+      // Psi: ratio constancy among foreground neighbours.
+      int sum = 0, n = 0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int yy = y + dy;
+        if (yy < 0 || yy >= h) continue;
+        const std::uint16_t* rr = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(yy) * w;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx;
+          if ((dx == 0 && dy == 0) || xx < 0 || xx >= w || rr[xx] == kNoRatio) continue;
+          sum += std::abs(static_cast<int>(rr[xx]) - r);
+          ++n;
+        }
+      }
+      const int psi = n > 0 ? std::min(kPsiGain * sum / n, kTermCap_q8) : 0;
+      // Lambda: chromaticity constancy within the pixel.
+      int lambda = 0;
+      if (C == 3) {
+        const int si = in[3 * x] + in[3 * x + 1] + in[3 * x + 2];
+        const int sb = bg[3 * x] + bg[3 * x + 1] + bg[3 * x + 2];
+        if (si > 0 && sb > 0) {
+          int acc = 0;
+          for (int c = 0; c < 3; ++c) {
+            const int ni = static_cast<int>((in[3 * x + c] * recip[si]) >> 8);  // 1/256
+            const int nb = static_cast<int>((bg[3 * x + c] * recip[sb]) >> 8);
+            acc += std::abs(ni - nb);
+          }
+          lambda = std::min(kLambdaGain * acc, kTermCap_q8);
+        } else {
+          lambda = kTermCap_q8;
+        }
+      }
+      const int fresh = p.alpha_q8 * psi + p.beta_q8 * lambda;  // 1/65536
+      int theta;
+      if (th[x] == kThetaInf)
+        theta = fresh / ab;
+      else
+        theta = (fresh + keep * th[x] + 128) >> 8;
+      theta = std::min(theta, 0xFFFE);
+      th[x] = static_cast<std::uint16_t>(theta);
+      if (theta < p.threshold_q8) lab[x] = kLabelShadow;
+    }
+  }
+}
+
+}  // namespace hc::fw

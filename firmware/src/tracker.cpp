@@ -1,0 +1,156 @@
+// firmware/src/tracker.cpp — track table: EKF predict, Mahalanobis gating, optimal assignment, birth and death.
+#include "firmware/tracker.hpp"
+
+#include <cmath>
+
+namespace hc::fw {
+
+namespace {
+EkfMeas<Q24> to_meas(const Measurement& m) {
+  return {Q24::from_fraction(m.u_q4, 4), Q24::from_fraction(m.v_q4, 4), Q24::from_fraction(m.d_q4, 4)};
+}
+}  // namespace
+
+bool Tracker::init(const TrackParams& p, const StereoGeometry& g, double fps) {
+  if (fps <= 0 || g.focal_q8 <= 0 || g.baseline_q8 <= 0) return false;
+  if (p.birth_hits < 1 || p.death_misses < 1 || p.tentative_misses < 1 || p.gate_sigma_q8 <= 0) return false;
+  if (p.meas_sigma_uv_q4 <= 0 || p.meas_sigma_d_q4 <= 0 || p.accel_sigma_mm_s2 <= 0 || p.min_z_mm <= 0) return false;
+  p_ = p;
+  // Configuration time: floating point to fixed point once.
+  const double f = static_cast<double>(g.focal_q8) / 256.0, b = static_cast<double>(g.baseline_q8) / 256.0;
+  const double acc = p.accel_sigma_mm_s2 / (fps * fps);  // mm / frame^2
+  const double suv = p.meas_sigma_uv_q4 / 16.0, sd = p.meas_sigma_d_q4 / 16.0;
+  const double sv0 = p.init_speed_sigma_mm_s / fps;
+  model_.f_px = Q24::from_double(f);
+  model_.u0_px = Q24::from_double(g.cx_q4 / 16.0);
+  model_.v0_px = Q24::from_double(g.cy_q4 / 16.0);
+  model_.bf_mmpx = Q24::from_double(b * f);
+  model_.q_acc = Q24::from_double(acc * acc);
+  model_.r_u = model_.r_v = Q24::from_double(suv * suv);
+  model_.r_d = Q24::from_double(sd * sd);
+  model_.var_v0 = Q24::from_double(sv0 * sv0);
+  model_.min_z_mm = Q24::from_int(p.min_z_mm);
+  const double gate = p.gate_sigma_q8 / 256.0;
+  gate2_ = Q24::from_double(gate * gate);
+  reset();
+  return true;
+}
+
+void Tracker::reset() {
+  for (Track& t : tracks_) t = Track{};
+}
+
+void Tracker::step(const Measurement* meas, int n_meas) {
+  if (n_meas > hc::cap::kMaxMeasurements) n_meas = hc::cap::kMaxMeasurements;
+  if (n_meas < 0) n_meas = 0;
+  // Predict (Eq. (5)/(6)).
+  int n_rows = 0;
+  for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
+    Track& t = tracks_[i];
+    t.updated = false;
+    if (!t.used) continue;
+    ekf_predict(model_, t.ekf);
+    row_track_[n_rows++] = i;
+  }
+  // Gate: cost = squared Mahalanobis distance (Q12) inside the gate; one dummy column per row
+  // ("no measurement") at the gate's cost, so that a pair is taken only when it is inside the gate.
+  const int n_cols = n_meas + n_rows;
+  const std::int64_t miss_cost = gate2_.raw >> 12;
+  EkfInnovation<Q24> in;
+  for (int r = 0; r < n_rows; ++r) {
+    const Track& t = tracks_[row_track_[r]];
+    std::int64_t* row = cost_ + static_cast<long>(r) * kCols;
+    for (int j = 0; j < n_meas; ++j) {
+      ekf_innovate(model_, t.ekf, to_meas(meas[j]), in);
+      const Q24 m2 = in.ok ? ekf_mahalanobis2(in) : Q24::from_raw(Q24::kMax);
+      gated_[row_track_[r]][j] = in.ok && m2 <= gate2_;
+      row[j] = gated_[row_track_[r]][j] ? (m2.raw >> 12) : kNoAssignCost;
+    }
+    for (int k = 0; k < n_rows; ++k) row[n_meas + k] = k == r ? miss_cost : kNoAssignCost;
+  }
+  if (n_rows > 0 && !assign_.solve(cost_, n_rows, n_cols, row_to_col_)) {
+    for (int r = 0; r < n_rows; ++r) row_to_col_[r] = -1;
+  }
+  bool meas_used[hc::cap::kMaxMeasurements] = {};
+  for (int r = 0; r < n_rows; ++r) {
+    const int c = row_to_col_[r];
+    if (c < 0 || c >= n_meas) continue;
+    meas_used[c] = true;
+  }
+  // Update. The paper's occlusion rule: a measurement that is also inside the gate of another
+  // confirmed track which found nothing of its own is likely the merged blob of both; neither is
+  // updated with it (both are predicted only).
+  for (int r = 0; r < n_rows; ++r) {
+    const int c = row_to_col_[r];
+    if (c < 0 || c >= n_meas) continue;
+    const int i = row_track_[r];
+    bool unique = true;
+    for (int r2 = 0; r2 < n_rows && unique; ++r2) {
+      const int k = row_track_[r2];
+      if (k == i || !tracks_[k].confirmed || !gated_[k][c]) continue;
+      if (row_to_col_[r2] < 0 || row_to_col_[r2] >= n_meas) unique = false;
+    }
+    if (!unique) {
+      ++ambiguous_;
+      continue;
+    }
+    Track& t = tracks_[i];
+    ekf_innovate(model_, t.ekf, to_meas(meas[c]), in);
+    if (!in.ok) continue;
+    ekf_update(t.ekf, in);
+    t.updated = true;
+    ++t.hits;
+    t.misses = 0;
+    t.height_mm = (3 * t.height_mm + meas[c].height_mm) / 4;
+    t.head_mm = {(3 * t.head_mm.x_mm + meas[c].x_mm) / 4, (3 * t.head_mm.y_mm + meas[c].top_y_mm) / 4,
+                 (3 * t.head_mm.z_mm + meas[c].z_mm) / 4};
+  }
+  // Misses, deaths, confirmation.
+  for (int r = 0; r < n_rows; ++r) {
+    Track& t = tracks_[row_track_[r]];
+    if (!t.updated) ++t.misses;
+    const bool bad = t.ekf.P[0][0] <= Q24{} || t.ekf.P[2][2] <= Q24{} || t.ekf.P[4][4] <= Q24{} ||
+                     t.ekf.x[4] < model_.min_z_mm || t.ekf.P[4][4].saturated() || t.ekf.x[0].saturated() ||
+                     t.ekf.x[2].saturated() || t.ekf.x[4].saturated();
+    if (bad) ++bad_cov_;
+    if (bad || (t.confirmed && t.misses > p_.death_misses) || (!t.confirmed && t.misses >= p_.tentative_misses)) {
+      t = Track{};
+      continue;
+    }
+    if (!t.confirmed && t.hits >= p_.birth_hits) {
+      t.confirmed = true;
+      t.id = next_id_++;
+    }
+  }
+  // Births: measurements no track claimed and no track gated (a split region is not a new person).
+  for (int j = 0; j < n_meas; ++j) {
+    if (meas_used[j]) continue;
+    bool gated_any = false;
+    for (int r = 0; r < n_rows && !gated_any; ++r) gated_any = gated_[row_track_[r]][j];
+    if (gated_any) continue;
+    int slot = -1;
+    for (int i = 0; i < hc::cap::kMaxTracks; ++i)
+      if (!tracks_[i].used) {
+        slot = i;
+        break;
+      }
+    if (slot < 0) {
+      ++table_full_;
+      continue;
+    }
+    Track& t = tracks_[slot];
+    t = Track{};
+    t.used = true;
+    t.hits = 1;
+    t.updated = true;
+    t.height_mm = meas[j].height_mm;
+    t.head_mm = {meas[j].x_mm, meas[j].top_y_mm, meas[j].z_mm};
+    ekf_init(model_, to_meas(meas[j]), t.ekf);
+    if (p_.birth_hits <= 1) {
+      t.confirmed = true;
+      t.id = next_id_++;
+    }
+  }
+}
+
+}  // namespace hc::fw

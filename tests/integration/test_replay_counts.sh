@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# tests/integration/test_replay_counts.sh — sims a short shipped scenario (320x240), replays it through the whole
+# pipeline, and checks tracks.csv / counts.json against truth/events.csv within a stated tolerance.
+. "$(dirname "$0")/lib.sh"
+[ -x "$HEADCOUNT" ] || skip "headcount binary not built"
+command -v python3 >/dev/null || skip "python3 not available"
+scen="$HC_SOURCE_DIR/board/host-sim/scenarios/sparse.ini"
+[ -f "$scen" ] || skip "scenario $scen not shipped"
+"$HEADCOUNT" sim --scenario "$scen" --out "$TMP/r" >"$TMP/sim.log" 2>&1 || fail "sim: $(cat "$TMP/sim.log")"
+"$HEADCOUNT" replay "$TMP/r" --board "$HC_SOURCE_DIR/board/host-sim" --tracks "$TMP/tracks.csv" \
+  --counts "$TMP/counts.json" --events "$TMP/events.csv" 2>"$TMP/replay.log" || fail "replay: $(cat "$TMP/replay.log")"
+# A bad option is a usage error (2), a missing directory a read error (1).
+"$HEADCOUNT" replay "$TMP/r" --bogus >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown option not a usage error"
+"$HEADCOUNT" replay "$TMP/nonexistent" --counts "$TMP/x.json" >/dev/null 2>&1; [ $? -eq 1 ] || fail "missing dir not an error"
+# Tolerance: over the whole replay, for every line and direction, |counted - true| <= 1 (the sparse
+# scenario has a handful of crossings; the first seconds are background learning, so a crossing
+# there cannot be seen), and the total over all lines within 1 + 25% of the true total.
+python3 - "$TMP" <<'PY' || exit 1
+import csv, json, sys, collections
+d = sys.argv[1]
+c = json.load(open(f"{d}/counts.json"))
+assert c["frames"] == 150, f"frames {c['frames']} != 150"
+assert set(c.keys()) == {"frames", "lines", "zones"}, c.keys()
+names = [l["name"] for l in c["lines"]]
+assert names == ["ground", "gallery"], names
+assert [z["name"] for z in c["zones"]] == ["ground_near", "gallery"], c["zones"]
+truth = collections.Counter()
+for r in csv.DictReader(open(f"{d}/r/truth/events.csv")):
+    truth[(r["line"], r["direction"])] += 1
+ours = collections.Counter()
+for r in csv.DictReader(open(f"{d}/events.csv")):
+    ours[(r["line"], r["direction"])] += 1
+for l in c["lines"]:
+    assert l["in"] == ours[(l["name"], "in")] and l["out"] == ours[(l["name"], "out")], "counts.json != events.csv"
+tracks = list(csv.DictReader(open(f"{d}/tracks.csv")))
+assert tracks and list(tracks[0].keys()) == ["frame", "id", "x_mm", "y_mm", "z_mm", "u", "v", "d"], "tracks.csv header"
+assert all(2000 < int(t["z_mm"]) < 30000 for t in tracks), "a track outside the atrium"
+bad = []
+for l in names:
+    for dirn in ("in", "out"):
+        t, o = truth[(l, dirn)], ours[(l, dirn)]
+        print(f"{l} {dirn}: truth {t} counted {o}")
+        if abs(t - o) > 1:
+            bad.append(f"{l} {dirn}: truth {t} counted {o}")
+tt, to = sum(truth.values()), sum(ours.values())
+print(f"total: truth {tt} counted {to}")
+if abs(tt - to) > 1 + 0.25 * tt:
+    bad.append(f"total: truth {tt} counted {to}")
+if bad:
+    print("FAIL: " + "; ".join(bad), file=sys.stderr)
+    sys.exit(1)
+PY
+echo "PASS"

@@ -1,0 +1,299 @@
+// tests/unit/camera/rectify_test.cpp — Bouguet rectification and remap against analytic ground truth.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <unistd.h>
+#include <vector>
+
+#include "fake/fake_backends.hpp"
+#include "rectify/rectify.hpp"
+#include "rectify/rectify_camera.hpp"
+
+namespace hc::drivers {
+namespace {
+
+using Mat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+Mat3 M(const std::array<double, 9>& a) { return Eigen::Map<const Mat3>(a.data()); }
+
+// A calibration with known small rotation, different focal lengths and known distortion.
+StereoCalibration test_calibration(int w, int h, bool distort, bool rotate) {
+  StereoCalibration c;
+  c.width = w;
+  c.height = h;
+  const double s = w / 640.0;
+  c.K1 = {520 * s, 0, 322 * s, 0, 518 * s, 236 * s, 0, 0, 1};
+  c.K2 = {515 * s, 0, 317 * s, 0, 514 * s, 243 * s, 0, 0, 1};
+  if (distort) {
+    c.D1 = {-0.20, 0.05, 0.001, -0.0008, 0, 0, 0, 0};
+    c.D2 = {-0.18, 0.04, -0.0006, 0.0005, 0.002, 0, 0, 0};
+  }
+  Mat3 R = Mat3::Identity();
+  if (rotate) {
+    R = (Eigen::AngleAxisd(0.020, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(-0.012, Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(0.008, Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
+  }
+  Eigen::Map<Mat3>(c.R.data()) = R;
+  c.T = {-119.0, 1.5, -2.0};  // mm: camera 2 sits ~12 cm to the right of camera 1
+  return c;
+}
+
+// Analytic projection of a 3D point (camera-1 coordinates, mm) into raw camera `which`.
+Eigen::Vector2d project_raw(const StereoCalibration& c, int which, const Eigen::Vector3d& X1) {
+  Eigen::Vector3d X = X1;
+  if (which == 1) X = M(c.R) * X1 + Eigen::Vector3d(c.T[0], c.T[1], c.T[2]);
+  const auto& K = which == 0 ? c.K1 : c.K2;
+  double xd = 0, yd = 0;
+  distort_point(which == 0 ? c.D1 : c.D2, X.x() / X.z(), X.y() / X.z(), xd, yd);
+  return {K[0] * xd + K[1] * yd + K[2], K[4] * yd + K[5]};
+}
+
+TEST(CamRectify, RotationsShareOrientationAndAlignBaselineWithX) {
+  const StereoCalibration c = test_calibration(640, 480, true, true);
+  Rectification r;
+  std::string err;
+  ASSERT_TRUE(compute_rectification(c, r, err)) << err;
+  const Mat3 R1 = M(r.R1), R2 = M(r.R2), R = M(c.R);
+  EXPECT_LT((R1 * R1.transpose() - Mat3::Identity()).norm(), 1e-12);
+  EXPECT_LT((R2 * R2.transpose() - Mat3::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(R1.determinant(), 1.0, 1e-12);
+  // Both rectified cameras have one orientation: R2 * R = R1.
+  EXPECT_LT((R2 * R - R1).norm(), 1e-12);
+  // Camera 2 sits on the rectified x axis at +|T| (Y2 = Y1 + R2 T, R2 T = (-|T|, 0, 0)).
+  const Eigen::Vector3d t = R2 * Eigen::Vector3d(c.T[0], c.T[1], c.T[2]);
+  const double b = std::sqrt(119.0 * 119.0 + 1.5 * 1.5 + 2.0 * 2.0);
+  EXPECT_NEAR(t.x(), -b, 1e-9);
+  EXPECT_NEAR(t.y(), 0, 1e-9);
+  EXPECT_NEAR(t.z(), 0, 1e-9);
+  EXPECT_NEAR(r.baseline, b, 1e-9);
+  EXPECT_DOUBLE_EQ(r.focal_px, 514.0);  // the smaller fy
+  EXPECT_DOUBLE_EQ(r.cx_px, 319.5);
+  EXPECT_DOUBLE_EQ(r.cy_px, 239.5);
+  // The rectifying rotation is split evenly: each camera turns by about half of R's angle.
+  const double a = Eigen::AngleAxisd(R).angle();
+  EXPECT_GT(Eigen::AngleAxisd(R1).angle(), 0.3 * a);
+  EXPECT_GT(Eigen::AngleAxisd(R2).angle(), 0.3 * a);
+}
+
+// The remap tables send each rectified pixel to where the analytic lens model sees the same
+// ray; 3D points land on the same row in both rectified images with disparity f * b / Z.
+TEST(CamRectify, MapsMatchAnalyticProjectionAndEpipolarGeometry) {
+  const StereoCalibration c = test_calibration(640, 480, true, true);
+  Rectification r;
+  std::string err;
+  ASSERT_TRUE(compute_rectification(c, r, err)) << err;
+  RemapTable m1, m2;
+  build_rectify_map(c, r, 0, m1);
+  build_rectify_map(c, r, 1, m2);
+  EXPECT_GT(m1.valid_fraction(), 0.85);
+  EXPECT_GT(m2.valid_fraction(), 0.85);
+  int checked = 0;
+  double worst = 0;
+  for (double Z : {1500.0, 3000.0, 6000.0}) {
+    for (int v = 60; v < 420; v += 40) {
+      for (int u = 60; u < 580; u += 40) {
+        // The 3D point seen at rectified pixel (u, v) of camera 1 at depth Z (rectified frame).
+        const Eigen::Vector3d Yr((u - r.cx_px) / r.focal_px * Z, (v - r.cy_px) / r.focal_px * Z, Z);
+        const Eigen::Vector3d X1 = M(r.R1).transpose() * Yr;
+        // In rectified camera 2 it appears on the same row, shifted by the disparity f b / Z.
+        const double d = r.focal_px * r.baseline / Z;
+        const int u2 = static_cast<int>(std::lround(u - d));
+        ASSERT_GE(u2, 0);
+        double sx = 0, sy = 0;
+        ASSERT_TRUE(m1.source(u, v, sx, sy));
+        const Eigen::Vector2d p1 = project_raw(c, 0, X1);
+        worst = std::fmax(worst, std::hypot(sx - p1.x(), sy - p1.y()));
+        // Camera 2's table at (u - d, v) must point at the point's raw projection in camera 2.
+        const Eigen::Vector3d Yr2 = Yr + Eigen::Vector3d(-(u - d - u2) * Z / r.focal_px, 0, 0);
+        const Eigen::Vector2d p2 = project_raw(c, 1, M(r.R1).transpose() * Yr2);
+        ASSERT_TRUE(m2.source(u2, v, sx, sy));
+        worst = std::fmax(worst, std::hypot(sx - p2.x(), sy - p2.y()));
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 300);
+  EXPECT_LT(worst, 0.01) << "worst map error, px";  // Q8 table: at most 1/512 px per axis
+}
+
+// Identity calibration: the table is the identity, the image comes back unchanged.
+TEST(CamRectify, IdentityCalibrationIsExact) {
+  StereoCalibration c = test_calibration(64, 48, false, false);
+  c.K1 = c.K2 = {50, 0, 31.5, 0, 50, 23.5, 0, 0, 1};
+  c.T = {-100, 0, 0};
+  Rectification r;
+  std::string err;
+  ASSERT_TRUE(compute_rectification(c, r, err)) << err;
+  RemapTable m;
+  build_rectify_map(c, r, 0, m);
+  std::vector<std::uint8_t> src(64 * 48 * 3), dst(src.size());
+  for (std::size_t i = 0; i < src.size(); ++i) src[i] = static_cast<std::uint8_t>(i * 31 % 251);
+  m.apply(src.data(), 64 * 3, dst.data(), 64 * 3, 3);
+  EXPECT_EQ(src, dst);
+}
+
+TEST(CamRectify, RejectsBadCalibration) {
+  StereoCalibration c = test_calibration(640, 480, false, false);
+  Rectification r;
+  std::string err;
+  c.R[0] = 2;  // not a rotation
+  EXPECT_FALSE(compute_rectification(c, r, err));
+  EXPECT_NE(err.find("rotation"), std::string::npos);
+  c = test_calibration(640, 480, false, false);
+  c.T = {0, 0, 0};
+  EXPECT_FALSE(compute_rectification(c, r, err));
+  c = test_calibration(640, 480, false, false);
+  c.width = 0;
+  EXPECT_FALSE(compute_rectification(c, r, err));
+}
+
+std::string temp_path(const char* name) {
+  return std::string("/tmp/hc_cam_test_") + std::to_string(getpid()) + "_" + name;
+}
+
+TEST(CamRectify, CalibrationFileRoundTripAndStereoCalibSplitFiles) {
+  const StereoCalibration c = test_calibration(640, 480, true, true);
+  std::string err;
+  const std::string p = temp_path("calib.yml");
+  ASSERT_TRUE(write_calibration(p, c, err)) << err;
+  StereoCalibration back;
+  ASSERT_TRUE(read_calibration(p, back, err)) << err;
+  EXPECT_EQ(back.width, 640);
+  EXPECT_EQ(back.height, 480);
+  for (int i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(back.R[i], c.R[i]);
+  for (int i = 0; i < 8; ++i) EXPECT_DOUBLE_EQ(back.D2[i], c.D2[i]);
+  std::remove(p.c_str());
+
+  // stereo_calib's output: intrinsics.yml (M1, D1, M2, D2 with 5 or 14 coefficients) and
+  // extrinsics.yml (R, T, ...), no image size.
+  const std::string pi = temp_path("intrinsics.yml"), pe = temp_path("extrinsics.yml");
+  {
+    std::ofstream f(pi);
+    f << "%YAML:1.0\nM1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 520., 0., 322., 0., 518., 236., 0., 0., 1. ]\n"
+         "D1: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ -0.2, 0.05, 0.001, -0.0008, 0. ]\n"
+         "M2: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 515., 0., 317., 0., 514., 243., 0., 0., 1. ]\n"
+         "D2: !!opencv-matrix\n   rows: 1\n   cols: 14\n   dt: d\n   data: [ -0.18, 0.04, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0. ]\n";
+    std::ofstream g(pe);
+    g << "%YAML:1.0\nR: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n"
+         "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ -120., 0., 0. ]\n";
+  }
+  StereoCalibration s;
+  ASSERT_TRUE(read_calibration(pi + "," + pe, s, err)) << err;
+  EXPECT_EQ(s.width, 0);
+  EXPECT_DOUBLE_EQ(s.K2[4], 514.0);
+  EXPECT_DOUBLE_EQ(s.D2[1], 0.04);
+  EXPECT_DOUBLE_EQ(s.T[0], -120.0);
+  // Only one of the two files: R and T are missing.
+  EXPECT_FALSE(read_calibration(pi, s, err));
+  EXPECT_NE(err.find("R (3x3)"), std::string::npos) << err;
+  std::remove(pi.c_str());
+  std::remove(pe.c_str());
+}
+
+TEST(CamRectify, MalformedOrMissingFileIsAnError) {
+  StereoCalibration s;
+  std::string err;
+  EXPECT_FALSE(read_calibration("/nonexistent/calib.yml", s, err));
+  EXPECT_NE(err.find("cannot open"), std::string::npos);
+  const std::string p = temp_path("bad.yml");
+  {
+    std::ofstream f(p);
+    f << "%YAML:1.0\nK1: [ this is : not { a matrix\n";
+  }
+  EXPECT_FALSE(read_calibration(p, s, err));
+  EXPECT_FALSE(err.empty());
+  std::remove(p.c_str());
+}
+
+// A smooth, textured rectified scene for the image-level round trip.
+std::vector<std::uint8_t> scene(int w, int h, int seed) {
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c)
+        img[(static_cast<std::size_t>(y) * w + x) * 3 + c] = static_cast<std::uint8_t>(
+            128 + 90 * std::sin(0.11 * x + 0.7 * c + seed) * std::cos(0.09 * y - 0.3 * c));
+  return img;
+}
+
+// The whole path: a rectified source (the simulator's role) -> DistortingCamera (what real
+// lenses with this calibration deliver) -> RectifyingCamera -> equals the source again.
+TEST(CamRectify, RectifyOfDistortedSourceReturnsTheSource) {
+  const int w = 320, h = 240;
+  StereoCalibration c = test_calibration(w, h, true, true);
+  Rectification r;
+  std::string err;
+  ASSERT_TRUE(compute_rectification(c, r, err)) << err;
+  hal::CameraInfo info;
+  info.width = w;
+  info.height = h;
+  info.format = hal::PixelFormat::rgb8;
+  info.focal_px = r.focal_px;  // the source is rendered with the rectified geometry
+  info.cx_px = r.cx_px;
+  info.cy_px = r.cy_px;
+  info.baseline_mm = r.baseline;
+  auto fake = std::make_unique<FakeCamera>(info);
+  const auto L = scene(w, h, 0), R = scene(w, h, 2);
+  fake->frames.push_back({L, R});
+  auto distort = std::make_unique<DistortingCamera>(std::move(fake), c);
+  RectifyingCamera cam(std::move(distort), c);
+  ASSERT_EQ(cam.open(), hal::Status::ok);
+  hal::CameraInfo out_info;
+  ASSERT_EQ(cam.info(out_info), hal::Status::ok);
+  EXPECT_DOUBLE_EQ(out_info.focal_px, r.focal_px);
+  EXPECT_DOUBLE_EQ(out_info.cx_px, r.cx_px);
+  EXPECT_NEAR(out_info.baseline_mm, r.baseline, 1e-9);
+
+  std::vector<std::uint8_t> ol(L.size()), orr(R.size());
+  hal::StereoFrame f;
+  f.left = {ol.data(), static_cast<std::uint32_t>(ol.size()), w, h, static_cast<std::uint32_t>(w * 3), hal::PixelFormat::rgb8};
+  f.right = {orr.data(), static_cast<std::uint32_t>(orr.size()), w, h, static_cast<std::uint32_t>(w * 3), hal::PixelFormat::rgb8};
+  ASSERT_EQ(cam.grab(f, 100), hal::Status::ok);
+  // Compare the central 80% (the borders of a distorted image have no source).
+  auto err_of = [&](const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b, int& worst) {
+    double sum = 0;
+    int n = 0;
+    worst = 0;
+    for (int y = h / 10; y < h - h / 10; ++y)
+      for (int x = w / 10; x < w - w / 10; ++x)
+        for (int k = 0; k < 3; ++k) {
+          const int d = std::abs(a[(static_cast<std::size_t>(y) * w + x) * 3 + k] - b[(static_cast<std::size_t>(y) * w + x) * 3 + k]);
+          sum += d;
+          worst = d > worst ? d : worst;
+          ++n;
+        }
+    return sum / n;
+  };
+  int worst_l = 0, worst_r = 0;
+  const double mean_l = err_of(L, ol, worst_l), mean_r = err_of(R, orr, worst_r);
+  EXPECT_LT(mean_l, 1.5);
+  EXPECT_LT(mean_r, 1.5);
+  EXPECT_LE(worst_l, 12);  // two bilinear resamplings of a texture with |f''| ~ 1 grey level/px^2
+  EXPECT_LE(worst_r, 12);
+
+  // Without rectification the distorted image is far from the source (the test can fail).
+  auto fake2 = std::make_unique<FakeCamera>(info);
+  fake2->frames.push_back({L, R});
+  DistortingCamera raw(std::move(fake2), c);
+  ASSERT_EQ(raw.open(), hal::Status::ok);
+  ASSERT_EQ(raw.grab(f, 100), hal::Status::ok);
+  int worst_raw = 0;
+  EXPECT_GT(err_of(L, ol, worst_raw), 10.0);
+}
+
+TEST(CamRectify, SizeMismatchIsBadFormat) {
+  StereoCalibration c = test_calibration(640, 480, true, true);
+  hal::CameraInfo info;
+  info.width = 320;
+  info.height = 240;
+  RectifyingCamera cam(std::make_unique<FakeCamera>(info), c);
+  EXPECT_EQ(cam.open(), hal::Status::bad_format);
+}
+
+}  // namespace
+}  // namespace hc::drivers

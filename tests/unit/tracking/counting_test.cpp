@@ -1,0 +1,149 @@
+// tests/unit/tracking/counting_test.cpp — the count-line rule: crossings, hysteresis, U-turns, segment ends, height filter, hand-over.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+
+#include "firmware/counting.hpp"
+
+namespace hc::fw {
+namespace {
+
+// A line across the floor 3 m below the camera (y down), from x=-1000 to x=1000 at z=4000;
+// "in" is toward the camera (smaller z).
+CountLineDef door(std::int32_t min_height_mm = 0) {
+  CountLineDef l;
+  std::strcpy(l.name, "door");
+  l.p0 = {-1000, 3000, 4000};
+  l.p1 = {1000, 3000, 4000};
+  l.in_side = {0, 3000, 3000};
+  l.hysteresis_mm = 300;
+  l.min_height_mm = min_height_mm;
+  return l;
+}
+
+struct Totals {
+  int in = 0, out = 0;
+};
+
+// Walks one track (slot 0, id) through z positions, person's centre 1 m above the floor.
+Totals walk(Counter& c, std::uint32_t id, std::initializer_list<int> zs, std::int32_t x = 0, std::int32_t h = 1700) {
+  // the floor is y = 3000 (y down): a person h tall has the head at y = 3000 - h
+  Totals t;
+  for (int z : zs) {
+    c.begin_frame();
+    Counter::Crossing cr[4];
+    const int n = c.observe(0, id, {x, 2000, z}, {x, 3000 - h, z}, cr, 4);
+    for (int i = 0; i < n; ++i) (cr[i].in ? t.in : t.out) += 1;
+    c.end_frame();
+  }
+  return t;
+}
+
+TEST(TrackCounting, CrossingInAndOut) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  std::int64_t s;
+  bool within;
+  c->line_coords(0, {0, 3000, 3500}, s, within);
+  EXPECT_EQ(s, 500);
+  EXPECT_TRUE(within);
+  Totals t = walk(*c, 1, {5000, 4600, 4200, 3900, 3600, 3400});
+  EXPECT_EQ(t.in, 1);
+  EXPECT_EQ(t.out, 0);
+  t = walk(*c, 1, {3600, 4000, 4400});
+  EXPECT_EQ(t.in, 0);
+  EXPECT_EQ(t.out, 1);
+}
+
+TEST(TrackCounting, LingeringAndUTurnInsideTheBandCountNothing) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  // Out side, then dither across the line but never 300 mm past it, then back out.
+  Totals t = walk(*c, 1, {5000, 4400, 4100, 3900, 3801, 4100, 3850, 4250, 4600});
+  EXPECT_EQ(t.in + t.out, 0);
+  // Starting on the line: the first side is taken without counting.
+  t = walk(*c, 2, {4000, 3600, 3500});
+  EXPECT_EQ(t.in + t.out, 0);
+  // Cross and come back: both count.
+  t = walk(*c, 3, {4500, 3500, 4500});
+  EXPECT_EQ(t.in, 1);
+  EXPECT_EQ(t.out, 1);
+}
+
+TEST(TrackCounting, PassingBesideTheSegmentDoesNotCount) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  Totals t = walk(*c, 1, {5000, 3000}, 1500);  // x = 1.5 m: beyond p1
+  EXPECT_EQ(t.in + t.out, 0);
+  t = walk(*c, 1, {5000}, 1500);  // side was taken (in -> out) though
+  EXPECT_EQ(t.in + t.out, 0);
+}
+
+TEST(TrackCounting, HeightFilterSkipsChildrenAndCarts) {
+  const CountLineDef l = door(1200);
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  EXPECT_EQ(walk(*c, 1, {5000, 3000}, 0, 1000).in, 0);
+  EXPECT_EQ(walk(*c, 2, {5000, 3000}, 0, 1500).in, 1);
+  EXPECT_EQ(c->height_above_floor(0, {0, 1300, 4000}), 1700);
+}
+
+TEST(TrackCounting, IdSwitchWhileCrossingCountsOnce) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  // Track 1 approaches on the out side and is lost just before the line...
+  Totals t = walk(*c, 1, {5000, 4600, 4300});
+  walk(*c, 0, {0, 0});  // two frames with nothing (id 0 = no confirmed track)
+  // ...a new track 2 appears nearby and finishes the crossing: one "in", not zero.
+  Counter::Crossing cr[2];
+  int in = 0;
+  for (int z : {4000, 3700, 3500}) {
+    c->begin_frame();
+    const int n = c->observe(5, 2, {0, 2000, z}, {0, 1300, z}, cr, 2);
+    for (int i = 0; i < n; ++i) in += cr[i].in;
+    c->end_frame();
+  }
+  EXPECT_EQ(t.in + t.out, 0);
+  EXPECT_EQ(in, 1);
+  EXPECT_EQ(c->handovers(), 1u);
+  // A person already counted whose track is replaced on the in side is not counted again.
+  int again = 0;
+  for (int z : {3400, 3300}) {
+    c->begin_frame();
+    const int n = c->observe(7, 3, {0, 2000, z}, {0, 1300, z}, cr, 2);
+    for (int i = 0; i < n; ++i) again += 1;
+    c->end_frame();
+  }
+  EXPECT_EQ(again, 0);
+}
+
+TEST(TrackCounting, RejectsDegenerateLinesAndTooMany) {
+  auto c = std::make_unique<Counter>();
+  CountLineDef l = door();
+  l.p1 = l.p0;
+  EXPECT_FALSE(c->init(&l, 1, nullptr, 0));
+  l = door();
+  l.in_side = {500, 3000, 4000};  // on the line
+  EXPECT_FALSE(c->init(&l, 1, nullptr, 0));
+  CountLineDef many[hc::cap::kMaxLines + 1];
+  for (auto& m : many) m = door();
+  EXPECT_FALSE(c->init(many, hc::cap::kMaxLines + 1, nullptr, 0));
+  EXPECT_TRUE(c->init(many, hc::cap::kMaxLines, nullptr, 0));
+}
+
+TEST(TrackCounting, ZoneBoxIsInclusive) {
+  ZoneDef z;
+  z.min = {-1000, 0, 2000};
+  z.max = {1000, 3000, 5000};
+  EXPECT_TRUE(Counter::in_zone(z, {1000, 0, 2000}));
+  EXPECT_FALSE(Counter::in_zone(z, {1001, 0, 2000}));
+  EXPECT_FALSE(Counter::in_zone(z, {0, 0, 5001}));
+}
+
+}  // namespace
+}  // namespace hc::fw

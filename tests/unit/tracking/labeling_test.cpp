@@ -1,0 +1,214 @@
+// tests/unit/tracking/labeling_test.cpp — disparity-aware labeling, its full-table behaviour, and Eqs. (2)-(3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "firmware/labeling.hpp"
+
+namespace hc::fw {
+namespace {
+
+struct Disp {
+  int w, h;
+  std::vector<std::uint16_t> px;
+  Disp(int w_, int h_) : w(w_), h(h_), px(static_cast<std::size_t>(w_) * h_, 0) {}
+  void rect(int x0, int y0, int x1, int y1, int d_q4) {
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) px[static_cast<std::size_t>(y) * w + x] = static_cast<std::uint16_t>(d_q4);
+  }
+  ImageView<const std::uint16_t> view() const { return {px.data(), w, h, w, 1}; }
+};
+
+TEST(TrackLabeling, SeparatesAdjacentPeopleAtDifferentDepths) {
+  auto lab = std::make_unique<Labeler>();
+  LabelParams p;
+  p.min_fragment_px = 10;
+  ASSERT_TRUE(lab->init(64, 48, p));
+  Disp d(64, 48);
+  d.rect(10, 5, 19, 40, 20 * 16);  // near person
+  d.rect(20, 5, 29, 40, 12 * 16);  // touching, farther away
+  d.rect(40, 5, 49, 40, 20 * 16);  // same depth as the first, not touching
+  d.rect(50, 5, 52, 40, 20 * 16 + 8);  // touching the third, disparity within the step: joins it
+  d.rect(60, 0, 61, 1, 20 * 16);   // 4 px: noise, below min_region_px
+  Region r[8];
+  const int n = lab->label(d.view(), r, 8);
+  ASSERT_EQ(n, 3);
+  EXPECT_EQ(r[0].n_px, 10 * 36);
+  EXPECT_EQ(r[0].min_u, 10);
+  EXPECT_EQ(r[0].max_u, 19);
+  EXPECT_EQ(r[0].min_v, 5);
+  EXPECT_EQ(r[0].max_v, 40);
+  EXPECT_EQ(r[0].cog_u_q4, 232);  // 14.5 px
+  EXPECT_EQ(r[0].cog_v_q4, 360);  // 22.5 px
+  EXPECT_EQ(r[0].disparity_q4, 320);
+  EXPECT_EQ(r[1].disparity_q4, 192);
+  EXPECT_EQ(r[2].n_px, 13 * 36);
+  EXPECT_EQ(r[2].disparity_q4, (10 * 320 + 3 * 328 + 6) / 13);
+  EXPECT_EQ(lab->overflow_px(), 0u);
+}
+
+TEST(TrackLabeling, UShapeMergesThroughLaterRow) {
+  auto lab = std::make_unique<Labeler>();
+  LabelParams p;
+  p.min_fragment_px = 1;
+  ASSERT_TRUE(lab->init(16, 16, p));
+  Disp d(16, 16);
+  d.rect(2, 2, 3, 10, 100);
+  d.rect(8, 2, 9, 10, 100);
+  d.rect(2, 11, 9, 12, 100);  // joins both arms at the bottom
+  Region r[4];
+  ASSERT_EQ(lab->label(d.view(), r, 4), 1);
+  EXPECT_EQ(r[0].n_px, 2 * 9 * 2 + 8 * 2);
+  EXPECT_EQ(lab->provisional_labels(), 2);
+}
+
+// The worst case the table is sized for: one isolated pixel in every 2x2 cell, full frame.
+TEST(TrackLabeling, DotsPatternFillsTableExactlyWithoutOverflow) {
+  auto lab = std::make_unique<Labeler>();
+  LabelParams p;
+  p.min_fragment_px = 1;
+  const int w = hc::cap::kMaxWidth, h = hc::cap::kMaxHeight;
+  ASSERT_TRUE(lab->init(w, h, p));
+  Disp d(w, h);
+  for (int y = 0; y < h; y += 2)
+    for (int x = 0; x < w; x += 2) d.px[static_cast<std::size_t>(y) * w + x] = 100;
+  std::vector<Region> r(hc::cap::kMaxRegions);
+  const int n = lab->label(d.view(), r.data(), hc::cap::kMaxRegions);
+  EXPECT_EQ(lab->provisional_labels(), kMaxProvisionalLabels);
+  EXPECT_EQ(lab->overflow_px(), 0u);
+  EXPECT_EQ(n, hc::cap::kMaxRegions);  // output capacity reached; the rest counted
+  EXPECT_EQ(lab->dropped_regions(), static_cast<std::uint32_t>(kMaxProvisionalLabels - hc::cap::kMaxRegions));
+}
+
+// A full-frame chessboard of two disparities far apart: under 8-connectivity the two colours are
+// two diagonal lattices, each one region.
+TEST(TrackLabeling, ChessboardOfTwoDepthsIsTwoRegions) {
+  auto lab = std::make_unique<Labeler>();
+  LabelParams p;
+  p.min_fragment_px = 1;
+  const int w = hc::cap::kMaxWidth, h = hc::cap::kMaxHeight;
+  ASSERT_TRUE(lab->init(w, h, p));
+  Disp d(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) d.px[static_cast<std::size_t>(y) * w + x] = ((x + y) & 1) ? 100 : 400;
+  std::vector<Region> r(hc::cap::kMaxRegions);
+  ASSERT_EQ(lab->label(d.view(), r.data(), hc::cap::kMaxRegions), 2);
+  EXPECT_EQ(r[0].n_px + r[1].n_px, w * h);
+  EXPECT_EQ(lab->overflow_px(), 0u);
+}
+
+// Beyond the sized worst case: disparities 100 + 300 * ((x + 2y) mod 4) differ from all four
+// visited neighbours by more than the step, so every pixel would need its own label. The overflow
+// is counted, nothing breaks, and a real person labeled before the table filled is still found.
+TEST(TrackLabeling, AdversarialDisparityPatternOverflowsTableAndIsCounted) {
+  auto lab = std::make_unique<Labeler>();
+  LabelParams p;
+  p.min_fragment_px = 50;
+  const int w = hc::cap::kMaxWidth, h = hc::cap::kMaxHeight;
+  ASSERT_TRUE(lab->init(w, h, p));
+  Disp d(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) d.px[static_cast<std::size_t>(y) * w + x] = static_cast<std::uint16_t>(100 + 300 * ((x + 2 * y) % 4));
+  d.rect(0, 0, w - 1, 19, 640);  // a solid block in the first rows: labeled before the table fills
+  std::vector<Region> r(hc::cap::kMaxRegions);
+  const int n = lab->label(d.view(), r.data(), hc::cap::kMaxRegions);
+  EXPECT_EQ(lab->provisional_labels(), kMaxProvisionalLabels);
+  EXPECT_GT(lab->overflow_px(), 0u);
+  EXPECT_EQ(lab->overflow_px(), static_cast<std::uint32_t>(w * (h - 20) - (kMaxProvisionalLabels - 1)));
+  ASSERT_EQ(n, 1);
+  EXPECT_EQ(r[0].n_px, w * 20);
+  // The next frame starts clean.
+  Disp empty(w, h);
+  EXPECT_EQ(lab->label(empty.view(), r.data(), hc::cap::kMaxRegions), 0);
+  EXPECT_EQ(lab->overflow_px(), 0u);
+}
+
+TEST(TrackLabeling, FullRegionTableKeepsTheLargest) {
+  auto lab = std::make_unique<Labeler>();
+  LabelParams p;
+  p.min_fragment_px = 1;
+  ASSERT_TRUE(lab->init(64, 8, p));
+  Disp d(64, 8);
+  d.rect(0, 0, 0, 0, 100);    // 1 px
+  d.rect(4, 0, 6, 0, 100);    // 3 px
+  d.rect(10, 0, 11, 0, 100);  // 2 px
+  d.rect(20, 0, 29, 0, 100);  // 10 px
+  Region r[2];
+  ASSERT_EQ(lab->label(d.view(), r, 2), 2);
+  EXPECT_EQ(lab->dropped_regions(), 2u);
+  const int a = std::max(r[0].n_px, r[1].n_px), b = std::min(r[0].n_px, r[1].n_px);
+  EXPECT_EQ(a, 10);
+  EXPECT_EQ(b, 3);
+}
+
+TEST(TrackMeasure, Eqs2And3InIntegerMillimetres) {
+  const double b = 120, f = 400.5, cx = 319.5, cy = 239.5;
+  const StereoGeometry g = StereoGeometry::make(b, f, cx, cy);
+  for (int d_q4 : {16 * 4, 16 * 9 + 3, 16 * 20, 16 * 60 + 15}) {
+    for (int u_q4 : {0, 16 * 100 + 7, 16 * 500}) {
+      const int v_q4 = 16 * 400 + 5;
+      std::int32_t x, y, z;
+      ASSERT_TRUE(measure_point(g, u_q4, v_q4, d_q4, x, y, z));
+      const double dd = d_q4 / 16.0, zz = b * f / dd;
+      EXPECT_NEAR(z, zz, 0.5 + zz * 1e-4);
+      EXPECT_NEAR(x, zz / f * (u_q4 / 16.0 - cx), 1.0);
+      EXPECT_NEAR(y, zz / f * (v_q4 / 16.0 - cy), 1.0);
+    }
+  }
+  std::int32_t x, y, z;
+  EXPECT_FALSE(measure_point(g, 0, 0, 0, x, y, z));
+  EXPECT_NEAR(pixels_to_mm(g, 100, 16 * 10), 100 * 120 / 10, 1);
+}
+
+TEST(TrackMeasure, SizeFiltersRejectNonPeople) {
+  const StereoGeometry g = StereoGeometry::make(120, 400, 320, 240);
+  LabelParams p;  // person: height 900..2300 mm, width 250..1500 mm
+  Region person, bird, cart;
+  // d = 16 px -> z = 3000 mm, 1 px = 7.5 mm
+  person.disparity_q4 = bird.disparity_q4 = cart.disparity_q4 = 16 * 16;
+  person.min_u = 100, person.max_u = 159, person.min_v = 50, person.max_v = 279;  // 450 x 1725 mm
+  bird.min_u = 10, bird.max_u = 19, bird.min_v = 10, bird.max_v = 15;             // 75 x 45 mm
+  cart.min_u = 200, cart.max_u = 499, cart.min_v = 300, cart.max_v = 399;         // 2250 x 750 mm
+  person.n_px = bird.n_px = cart.n_px = 500;
+  Region all[] = {bird, person, cart};
+  Measurement m[4];
+  std::uint32_t dropped = 0;
+  ASSERT_EQ(measure_regions(g, p, all, 3, m, 4, &dropped), 1);
+  EXPECT_NEAR(m[0].height_mm, 1725, 1);
+  EXPECT_NEAR(m[0].width_mm, 450, 1);
+  EXPECT_EQ(m[0].z_mm, 3000);
+  Region far = person;
+  far.min_u = 300, far.max_u = 359;  // beside the first, columns apart: not merged
+  Region two[] = {person, far};
+  EXPECT_EQ(measure_regions(g, p, two, 2, m, 1, &dropped), 1);
+  EXPECT_EQ(dropped, 1u);
+}
+
+// Holes in the disparity split a person into head, torso and legs at nearly the same depth: one
+// candidate. Two people one behind the other (different z) stay two.
+TEST(TrackMeasure, FragmentsOfOnePersonMerge) {
+  const StereoGeometry g = StereoGeometry::make(120, 400, 320, 240);
+  LabelParams p;
+  p.min_region_px = 100;
+  Region head, legs, behind;
+  head.disparity_q4 = 16 * 16;
+  legs.disparity_q4 = 16 * 16 + 4;
+  head.min_u = 120, head.max_u = 140, head.min_v = 50, head.max_v = 149;
+  legs.min_u = 110, legs.max_u = 150, legs.min_v = 160, legs.max_v = 279;
+  head.cog_u_q4 = 130 * 16, head.cog_v_q4 = 100 * 16, head.n_px = 60;
+  legs.cog_u_q4 = 130 * 16, legs.cog_v_q4 = 220 * 16, legs.n_px = 90;
+  behind = legs;
+  behind.disparity_q4 = 10 * 16;  // 4.8 m
+  behind.n_px = 400;
+  Region r[] = {head, legs, behind};
+  Measurement m[4];
+  ASSERT_EQ(measure_regions(g, p, r, 3, m, 4, nullptr), 2);
+  EXPECT_EQ(m[0].n_px, 150);  // head + legs: each alone is below min_region_px
+  EXPECT_NEAR(m[0].height_mm, 230 * 7.5, 20);  // at the merged mean disparity
+  EXPECT_EQ(m[1].n_px, 400);
+}
+
+}  // namespace
+}  // namespace hc::fw

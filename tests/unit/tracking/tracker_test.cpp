@@ -1,0 +1,189 @@
+// tests/unit/tracking/tracker_test.cpp — optimal assignment vs brute force, and the track table's birth, death, occlusion and capacity.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "firmware/assignment.hpp"
+#include "firmware/tracker.hpp"
+
+namespace hc::fw {
+namespace {
+
+TEST(TrackAssignment, MatchesBruteForceOnRandomMatrices) {
+  constexpr int kR = 6, kC = 8;
+  Assignment<kR, kC> a;
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + static_cast<int>(rng() % kR), m = n + static_cast<int>(rng() % (kC - n + 1));
+    std::int64_t cost[kR * kC];
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) cost[i * kC + j] = (rng() % 5 == 0) ? kNoAssignCost : static_cast<std::int64_t>(rng() % 1000);
+    int r2c[kR];
+    ASSERT_TRUE(a.solve(cost, n, m, r2c));
+    std::int64_t got = 0;
+    std::vector<bool> taken(m, false);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_GE(r2c[i], 0);
+      ASSERT_FALSE(taken[r2c[i]]);
+      taken[r2c[i]] = true;
+      got += cost[i * kC + r2c[i]];
+    }
+    // Brute force over all injective maps rows -> columns.
+    std::vector<int> cols(m);
+    std::iota(cols.begin(), cols.end(), 0);
+    std::int64_t best = INT64_MAX;
+    do {
+      std::int64_t c = 0;
+      for (int i = 0; i < n; ++i) c += cost[i * kC + cols[i]];
+      best = std::min(best, c);
+    } while (std::next_permutation(cols.begin(), cols.end()));
+    EXPECT_EQ(got, best) << "trial " << trial;
+  }
+}
+
+TEST(TrackAssignment, OptimalWhereGreedyFails) {
+  Assignment<2, 2> a;
+  // Greedy takes (0,0)=1 first and is left with (1,1)=100: total 101. Optimal: 2 + 3 = 5.
+  const std::int64_t cost[4] = {1, 2, 3, 100};
+  int r2c[2];
+  ASSERT_TRUE(a.solve(cost, 2, 2, r2c));
+  EXPECT_EQ(r2c[0], 1);
+  EXPECT_EQ(r2c[1], 0);
+  EXPECT_FALSE(a.solve(cost, 3, 2, r2c));  // beyond capacity: refused, not overrun
+}
+
+constexpr double kF = 400, kB = 120, kCx = 320, kCy = 240;
+
+Measurement meas_at(double x, double y, double z, int height_mm = 1700) {
+  Measurement m;
+  m.u_q4 = static_cast<std::int32_t>(std::lround((x * kF / z + kCx) * 16));
+  m.v_q4 = static_cast<std::int32_t>(std::lround((y * kF / z + kCy) * 16));
+  m.d_q4 = static_cast<std::int32_t>(std::lround(kB * kF / z * 16));
+  m.x_mm = static_cast<std::int32_t>(x);
+  m.y_mm = static_cast<std::int32_t>(y);
+  m.z_mm = static_cast<std::int32_t>(z);
+  m.height_mm = height_mm;
+  return m;
+}
+
+std::unique_ptr<Tracker> make_tracker(TrackParams p = {}) {
+  auto t = std::make_unique<Tracker>();
+  EXPECT_TRUE(t->init(p, StereoGeometry::make(kB, kF, kCx, kCy), 30.0));
+  return t;
+}
+
+int confirmed(const Tracker& t) {
+  int n = 0;
+  for (int i = 0; i < Tracker::capacity(); ++i) n += t.track(i).used && t.track(i).confirmed;
+  return n;
+}
+const Track* find_id(const Tracker& t, std::uint32_t id) {
+  for (int i = 0; i < Tracker::capacity(); ++i)
+    if (t.track(i).used && t.track(i).id == id) return &t.track(i);
+  return nullptr;
+}
+
+TEST(TrackTracker, BirthAfterNHitsDeathAfterMMisses) {
+  TrackParams p;
+  p.birth_hits = 3;
+  p.death_misses = 5;
+  auto t = make_tracker(p);
+  Measurement m = meas_at(0, 0, 4000);
+  t->step(&m, 1);
+  t->step(&m, 1);
+  EXPECT_EQ(confirmed(*t), 0);
+  t->step(&m, 1);
+  EXPECT_EQ(confirmed(*t), 1);
+  const Track* tr = find_id(*t, 1);
+  ASSERT_NE(tr, nullptr);
+  EXPECT_NEAR(tr->position_mm().z_mm, 4000, 30);
+  for (int k = 0; k < 5; ++k) t->step(nullptr, 0);
+  EXPECT_EQ(confirmed(*t), 1);  // 5 misses: still alive
+  t->step(nullptr, 0);
+  EXPECT_EQ(confirmed(*t), 0);  // the 6th miss drops it
+  // A single spurious detection never becomes a person.
+  t->step(&m, 1);
+  t->step(nullptr, 0);
+  t->step(nullptr, 0);
+  t->step(&m, 1);
+  EXPECT_EQ(confirmed(*t), 0);
+}
+
+// Two people walk toward each other and pass; during the pass the labeling sees one merged blob
+// for a few frames (or nothing). IDs must stay with the people.
+TEST(TrackTracker, IdsStableThroughCrossingAndOcclusion) {
+  auto t = make_tracker();
+  const double v = 40;  // mm per frame = 1.2 m/s
+  std::uint32_t id_a = 0, id_b = 0;
+  for (int k = 0; k < 120; ++k) {
+    const double xa = -2400 + v * k, xb = 2400 - v * k;
+    Measurement m[2];
+    int n = 0;
+    const bool merged = std::fabs(xa - xb) < 400;
+    if (merged) {
+      m[n++] = meas_at((xa + xb) / 2, 0, 4300);  // one blob for both
+    } else {
+      m[n++] = meas_at(xa, 0, 4000);
+      m[n++] = meas_at(xb, 0, 4600);
+    }
+    if (k >= 58 && k <= 61) n = 0;  // full occlusion for 4 frames
+    t->step(m, n);
+    if (k == 10) {
+      for (int i = 0; i < Tracker::capacity(); ++i) {
+        const Track& tr = t->track(i);
+        if (!tr.used || !tr.confirmed) continue;
+        (tr.position_mm().x_mm < 0 ? id_a : id_b) = tr.id;
+      }
+      ASSERT_NE(id_a, 0u);
+      ASSERT_NE(id_b, 0u);
+    }
+  }
+  const Track* a = find_id(*t, id_a);
+  const Track* b = find_id(*t, id_b);
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  EXPECT_GT(a->position_mm().x_mm, 1500);  // A is now on the right
+  EXPECT_LT(b->position_mm().x_mm, -1500);
+  EXPECT_EQ(confirmed(*t), 2);
+  EXPECT_GT(t->ambiguous(), 0u);  // the merged blob was not used to update either track
+}
+
+TEST(TrackTracker, MorePeopleThanTheTableHoldsAreCountedNotTracked) {
+  auto t = make_tracker();
+  std::vector<Measurement> m;
+  for (int i = 0; i < hc::cap::kMaxMeasurements; ++i) m.push_back(meas_at(-6000 + 200.0 * i, 0, 6000));
+  for (int k = 0; k < 5; ++k) t->step(m.data(), static_cast<int>(m.size()));
+  EXPECT_EQ(confirmed(*t), hc::cap::kMaxTracks);
+  EXPECT_GT(t->table_full(), 0u);
+  t->step(m.data(), 1000);  // more than kMaxMeasurements: clipped, not overrun
+  EXPECT_EQ(confirmed(*t), hc::cap::kMaxTracks);
+}
+
+TEST(TrackTracker, FollowsAWalkerWithSmallError) {
+  auto t = make_tracker();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 1.0);
+  double max_err = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double x = -2000 + 30.0 * k, z = 5000 - 5.0 * k;
+    Measurement m = meas_at(x, 300, z);
+    m.u_q4 += static_cast<int>(noise(rng) * 16);
+    m.v_q4 += static_cast<int>(noise(rng) * 16);
+    m.d_q4 += static_cast<int>(noise(rng) * 2);
+    t->step(&m, 1);
+    if (k > 30) {
+      const Track* tr = find_id(*t, 1);
+      ASSERT_NE(tr, nullptr) << "frame " << k;
+      const Vec3Mm p = tr->position_mm();
+      max_err = std::max({max_err, std::fabs(p.x_mm - x), std::fabs(p.z_mm - z)});
+    }
+  }
+  EXPECT_LT(max_err, 150.0);  // within 3% of 5 m
+}
+
+}  // namespace
+}  // namespace hc::fw

@@ -1,0 +1,154 @@
+// tests/unit/vision_front/background_test.cpp — background model: learning, detection, drift, gain step, relearn.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <random>
+
+#include "firmware/background.hpp"
+#include "firmware/shadow.hpp"
+#include "unit/vision_front/front_util.hpp"
+
+namespace {
+
+using hc::test::Img;
+using namespace hc::fw;
+
+constexpr int kW = 96, kH = 72;
+
+// Static textured scene + Gaussian noise (sigma 2) + offset; optional dark square at (sx, sy).
+struct Scene {
+  Img<std::uint8_t> base{kW, kH, 3};
+  std::mt19937 rng{42};
+  Scene() {
+    std::uniform_int_distribution<int> u(40, 200);
+    for (auto& v : base.px) v = static_cast<std::uint8_t>(u(rng));
+  }
+  Img<std::uint8_t> frame(int offset, int sx = -1, int sy = -1, int size = 16) {
+    std::normal_distribution<double> n(0, 2.0);
+    Img<std::uint8_t> f(kW, kH, 3);
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        for (int c = 0; c < 3; ++c) {
+          int v = base.at(x, y, c) + offset + static_cast<int>(std::lround(n(rng)));
+          if (sx >= 0 && x >= sx && x < sx + size && y >= sy && y < sy + size) v = c == 0 ? 240 : 10;
+          f.at(x, y, c) = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+        }
+    return f;
+  }
+};
+
+int count_fg(const Img<std::uint8_t>& m, int x0 = 0, int y0 = 0, int x1 = kW, int y1 = kH) {
+  int n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) n += m.at(x, y) == kLabelForeground;
+  return n;
+}
+
+TEST(FrontBackground, LearnsThenDetectsAnObject) {
+  Scene sc;
+  BackgroundModel bm;
+  BackgroundParams p;
+  ASSERT_TRUE(bm.init(kW, kH, 3, p));
+  Img<std::uint8_t> mask(kW, kH);
+  for (int i = 0; i < p.learn_frames; ++i) {
+    EXPECT_TRUE(bm.learning());
+    bm.apply(sc.frame(0).cview(), mask.view());
+    EXPECT_EQ(count_fg(mask), 0);
+  }
+  EXPECT_FALSE(bm.learning());
+  for (int i = 0; i < 20; ++i) bm.apply(sc.frame(0).cview(), mask.view());
+  EXPECT_LT(count_fg(mask), kW * kH / 200) << "noise-only frame: under 0.5% false foreground";
+  bm.apply(sc.frame(0, 40, 30).cview(), mask.view());
+  EXPECT_GT(count_fg(mask, 40, 30, 56, 46), 16 * 16 * 95 / 100);
+  EXPECT_EQ(bm.foreground_px(), static_cast<std::uint32_t>(count_fg(mask)));
+}
+
+TEST(FrontBackground, LearnsWhilePeopleWalkThrough) {
+  Scene sc;
+  BackgroundModel bm;
+  BackgroundParams p;
+  ASSERT_TRUE(bm.init(kW, kH, 3, p));
+  Img<std::uint8_t> mask(kW, kH);
+  // An object walks across during the whole learning period (2 px a frame).
+  for (int i = 0; i < p.learn_frames; ++i) bm.apply(sc.frame(0, (i * 2) % (kW - 16), 28).cview(), mask.view());
+  ASSERT_FALSE(bm.learning());
+  bm.apply(sc.frame(0).cview(), mask.view());
+  EXPECT_LT(count_fg(mask), kW * kH / 100) << "the walker must not be learnt into the background";
+  auto bad_px = [&] {
+    const auto bg = bm.background();
+    int bad = 0;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) bad += std::abs(static_cast<int>(bg.at(x, y, 0)) - sc.base.at(x, y, 0)) > 8;
+    return bad;
+  };
+  // The walker covered each pixel on its path for 8 of the 60 frames; the last of its trail is
+  // still a few levels off right after learning, and gone after a second of empty scene.
+  EXPECT_LT(bad_px(), kW * kH * 3 / 100);
+  for (int i = 0; i < 30; ++i) bm.apply(sc.frame(0).cview(), mask.view());
+  EXPECT_LT(bad_px(), kW * kH / 200);
+}
+
+TEST(FrontBackground, FollowsSlowDriftAndRecoversFromGainStep) {
+  Scene sc;
+  BackgroundModel bm;
+  BackgroundParams p;
+  ASSERT_TRUE(bm.init(kW, kH, 3, p));
+  Img<std::uint8_t> mask(kW, kH);
+  for (int i = 0; i < p.learn_frames; ++i) bm.apply(sc.frame(0).cview(), mask.view());
+  // Slow drift: +1 grey level every 8 frames, 30 levels in total.
+  int worst = 0;
+  for (int i = 0; i < 240; ++i) {
+    bm.apply(sc.frame(i / 8).cview(), mask.view());
+    worst = std::max(worst, count_fg(mask));
+  }
+  EXPECT_LT(worst, kW * kH / 100) << "slow drift must stay background";
+  // Sudden gain step of +45 levels: detected as a global change, relearnt within a few seconds.
+  const std::uint32_t before = bm.global_changes();
+  int recovered_at = -1;
+  for (int i = 0; i < 150; ++i) {
+    bm.apply(sc.frame(30 + 45).cview(), mask.view());
+    if (recovered_at < 0 && !bm.learning() && i > 3 && count_fg(mask) < kW * kH / 100) recovered_at = i;
+  }
+  EXPECT_EQ(bm.global_changes(), before + 1);
+  ASSERT_GE(recovered_at, 0);
+  EXPECT_LE(recovered_at, 90) << "frames to recover (3 s at 30 fps)";
+  // And it still sees objects afterwards.
+  bm.apply(sc.frame(75, 10, 10).cview(), mask.view());
+  EXPECT_GT(count_fg(mask, 10, 10, 26, 26), 16 * 16 * 9 / 10);
+}
+
+TEST(FrontBackground, RelearnAndGrey) {
+  Scene sc;
+  BackgroundModel bm;
+  BackgroundParams p;
+  p.learn_frames = 10;
+  ASSERT_TRUE(bm.init(kW, kH, 1, p));
+  Img<std::uint8_t> grey(kW, kH), mask(kW, kH);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) grey.at(x, y) = sc.base.at(x, y, 1);
+  for (int i = 0; i < 10; ++i) bm.apply(grey.cview(), mask.view());
+  ASSERT_FALSE(bm.learning());
+  for (int y = 20; y < 40; ++y)
+    for (int x = 20; x < 40; ++x) grey.at(x, y) = 255;
+  bm.apply(grey.cview(), mask.view());
+  EXPECT_EQ(count_fg(mask, 20, 20, 40, 40), 400);
+  bm.relearn();
+  EXPECT_TRUE(bm.learning());
+  for (int i = 0; i < 80; ++i) bm.apply(grey.cview(), mask.view());
+  EXPECT_FALSE(bm.learning());
+  bm.apply(grey.cview(), mask.view());
+  EXPECT_EQ(count_fg(mask, 20, 20, 40, 40), 0) << "relearnt: the square is background now";
+}
+
+TEST(FrontBackground, RejectsBadInit) {
+  BackgroundModel bm;
+  BackgroundParams p;
+  EXPECT_FALSE(bm.init(0, 10, 3, p));
+  EXPECT_FALSE(bm.init(10, 10, 2, p));
+  EXPECT_FALSE(bm.init(100000, 10, 3, p));
+  p.rate_shift_fg = 2;  // slower than the background rate: refused
+  EXPECT_FALSE(bm.init(10, 10, 3, p));
+}
+
+}  // namespace
