@@ -14,8 +14,12 @@ struct LabelParams {
   int min_region_px = 40;          // a person candidate (after merging fragments) has at least this many
   int merge_mm = 500;              // fragments whose centres are this close in x and z and whose image
                                    // columns overlap are one person (holes in the disparity split people)
-  int min_height_mm = 900, max_height_mm = 2300;  // 3D size of a person (paper Sec. 3)
-  int min_width_mm = 250, max_width_mm = 1500;
+  // 3D size of a person (paper Sec. 3), from the region's box at its depth. The box height is the
+  // person's extent in the image plane, foreshortened by the camera's tilt: a 1.0 m child seen from
+  // 7.5 m up at 40 deg measures 820-880 mm, and a small far person's visible width 230-240 mm, so
+  // the lower bounds are 600 / 150 mm (who is counted is each line's min_height_mm, on the head).
+  int min_height_mm = 600, max_height_mm = 2300;
+  int min_width_mm = 150, max_width_mm = 1500;
 };
 
 // One connected region of the disparity image (image coordinates, 1/16 px where marked).

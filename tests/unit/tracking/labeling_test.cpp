@@ -164,7 +164,7 @@ TEST(TrackMeasure, Eqs2And3InIntegerMillimetres) {
 
 TEST(TrackMeasure, SizeFiltersRejectNonPeople) {
   const StereoGeometry g = StereoGeometry::make(120, 400, 320, 240);
-  LabelParams p;  // person: height 900..2300 mm, width 250..1500 mm
+  LabelParams p;  // person: height 600..2300 mm, width 150..1500 mm
   Region person, bird, cart;
   // d = 16 px -> z = 3000 mm, 1 px = 7.5 mm
   person.disparity_q4 = bird.disparity_q4 = cart.disparity_q4 = 16 * 16;
@@ -184,6 +184,33 @@ TEST(TrackMeasure, SizeFiltersRejectNonPeople) {
   Region two[] = {person, far};
   EXPECT_EQ(measure_regions(g, p, two, 2, m, 1, &dropped), 1);
   EXPECT_EQ(dropped, 1u);
+}
+
+// A 1.0 m child 9.8 m away, seen from 7.5 m up at 40 deg (the simulator's strong_shadows scene): its
+// box is 6 x 21 px at d = 3.06 px = 235 x 823 mm, foreshortened by the tilt. The default size window
+// keeps it (the old 900 / 250 mm lower bounds dropped it, and its crossing went uncounted); a strip
+// of floor shadow and a bag stay out.
+TEST(TrackMeasure, SmallPeopleAreCandidatesShadowStripsAreNot) {
+  const StereoGeometry g = StereoGeometry::make(120, 256.75, 159.5, 119.5);
+  LabelParams p;
+  Region child, strip, bag;
+  child.disparity_q4 = strip.disparity_q4 = bag.disparity_q4 = 49;  // 3.06 px, z = 10.06 m, 1 px = 39 mm
+  child.min_u = 149, child.max_u = 154, child.min_v = 132, child.max_v = 152;  // 235 x 823 mm
+  strip.min_u = 100, strip.max_u = 129, strip.min_v = 200, strip.max_v = 202;  // 1176 x 118 mm
+  bag.min_u = 200, bag.max_u = 202, bag.min_v = 150, bag.max_v = 158;          // 118 x 353 mm
+  child.n_px = strip.n_px = bag.n_px = 87;
+  child.cog_u_q4 = 151 * 16, child.cog_v_q4 = 142 * 16;
+  strip.cog_u_q4 = 115 * 16, strip.cog_v_q4 = 201 * 16;
+  bag.cog_u_q4 = 201 * 16, bag.cog_v_q4 = 154 * 16;
+  Region all[] = {strip, child, bag};
+  Measurement m[4];
+  ASSERT_EQ(measure_regions(g, p, all, 3, m, 4, nullptr), 1);
+  EXPECT_NEAR(m[0].height_mm, 823, 15);
+  EXPECT_NEAR(m[0].width_mm, 235, 10);
+  LabelParams old = p;
+  old.min_height_mm = 900, old.min_width_mm = 250;
+  Region again[] = {child};
+  EXPECT_EQ(measure_regions(g, old, again, 1, m, 4, nullptr), 0);
 }
 
 // Holes in the disparity split a person into head, torso and legs at nearly the same depth: one
