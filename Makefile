@@ -6,7 +6,7 @@ JOBS      ?= $(shell nproc 2>/dev/null || echo 2)
 WERROR    ?= ON
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build run test asan bench lint clean
+.PHONY: all deps configure build run test asan bench boards lint clean
 
 all: build
 
@@ -32,6 +32,13 @@ asan: deps
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j $(JOBS) -L unit -LE alloc --timeout 900
 
+# Every other board's profile must compile too (the firmware binary only; its tests run on host-sim).
+boards: deps
+	@for b in $$(ls board); do [ "$$b" = "$(BOARD)" ] && continue; \
+	  echo "== board $$b"; \
+	  cmake -S . -B build-board-$$b -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHC_BOARD=$$b -DHC_WERROR=$(WERROR) -DHC_BUILD_BENCH=OFF $(CMAKE_ARGS) >/dev/null && \
+	  cmake --build build-board-$$b -j $(JOBS) --target headcount || exit 1; done
+
 bench: build
 	@ci/bench.sh $(BUILD_DIR)
 
@@ -39,4 +46,4 @@ lint:
 	ci/check_firmware_includes.sh
 
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_DIR) build-board-*
