@@ -228,8 +228,14 @@ void ModbusServer::tcp_loop() {
 // RTU framing is done here rather than by modbus_receive(): libmodbus, after a request for
 // another unit, treats the next frame as that unit's reply and drops it — on a point-to-point
 // link (or a missing unit) that swallows the master's retry. Here a frame is complete when its
-// function code's length is reached and its CRC matches; anything else (another unit's reply,
-// noise, a torn frame) is discarded at the next line silence (t3.5, at least 1.75 ms).
+// function code's length is reached and its CRC matches, or — for a function code this server
+// does not implement — at the next line silence if the CRC over the whole frame matches (it is
+// answered "illegal function"); anything else (another unit's reply, noise, a torn frame) is
+// discarded at the next line silence (t3.5, at least 1.75 ms).
+namespace {
+bool known_function(std::uint8_t fc) { return (fc >= 1 && fc <= 6) || fc == 15 || fc == 16; }
+}  // namespace
+
 void ModbusServer::rtu_loop() {
   modbus_t* ctx = as_ctx(rtu_ctx_);
   const int fd = modbus_get_socket(ctx);
@@ -239,11 +245,45 @@ void ModbusServer::rtu_loop() {
   std::uint8_t reply[1 + kMaxPduBytes + 2];
   const int char_us = 11 * 1000000 / (rtu_cfg_.baud > 0 ? rtu_cfg_.baud : 19200);
   const int silence_ms = (char_us * 35 / 10 < 1750 ? 1750 : char_us * 35 / 10) / 1000 + 2;  // + scheduling margin
+  // Answers the complete, CRC-checked request in buf[0..frame_len) (nothing for another unit or
+  // a broadcast).
+  auto answer = [&](int frame_len) {
+    const std::uint8_t unit = buf[0];
+    if (unit != rtu_cfg_.unit_id && unit != 0) return;  // for another unit
+    const Snapshot snap = src_.snapshot();
+    const int rlen = map_.process(buf + 1, frame_len - 3, snap, src_.now_us(), reply + 1);
+    if (unit == 0) return;  // broadcast: executed, never answered
+    reply[0] = unit;
+    const std::uint16_t rcrc = crc16_modbus(reply, 1 + rlen);
+    reply[1 + rlen] = static_cast<std::uint8_t>(rcrc & 0xFF);
+    reply[2 + rlen] = static_cast<std::uint8_t>(rcrc >> 8);
+    int left = 3 + rlen;
+    const std::uint8_t* p = reply;
+    while (left > 0) {
+      const ssize_t w = ::write(fd, p, static_cast<std::size_t>(left));
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        if (errno == EAGAIN) {
+          pollfd po{fd, POLLOUT, 0};
+          if (::poll(&po, 1, 100) > 0) continue;
+        }
+        break;
+      }
+      p += w;
+      left -= static_cast<int>(w);
+    }
+    if (left == 0) stats_.served.fetch_add(1);
+  };
   while (!stop_.load()) {
     pollfd pf{fd, POLLIN, 0};
     const int r = ::poll(&pf, 1, len > 0 || discard ? silence_ms : kSelectSliceMs);
-    if (r == 0) {  // silence: whatever is buffered is not a complete request for us
-      if (len > 0 && !discard) stats_.bad_frames.fetch_add(1);
+    if (r == 0) {  // silence: a frame of unknown function code ends here; anything else is not for us
+      const bool unknown_fc = len >= 4 && !discard && !known_function(buf[1]);
+      if (unknown_fc && crc16_modbus(buf, len - 2) == static_cast<std::uint16_t>(buf[len - 2] | (buf[len - 1] << 8))) {
+        answer(len);  // "illegal function", whatever data it carried
+      } else if (len > 0 && !discard) {
+        stats_.bad_frames.fetch_add(1);
+      }
       len = 0;
       discard = false;
       continue;
@@ -265,9 +305,7 @@ void ModbusServer::rtu_loop() {
         need = 8;
       } else if (fc == 15 || fc == 16) {
         need = len >= 7 ? 9 + buf[6] : 0;
-      } else {
-        need = 4;  // unit, fc, CRC: answered with "illegal function" if the CRC holds
-      }
+      }  // an unknown function code: its length is unknown, so the frame ends at the next silence
     }
     if (need == 0 || len < need) {
       if (len >= static_cast<int>(sizeof buf)) discard = true;
@@ -279,32 +317,8 @@ void ModbusServer::rtu_loop() {
       if (len == need) stats_.bad_frames.fetch_add(1);
       continue;
     }
-    const std::uint8_t unit = buf[0];
+    answer(need);
     len = 0;
-    if (unit != rtu_cfg_.unit_id && unit != 0) continue;  // for another unit
-    const Snapshot snap = src_.snapshot();
-    const int rlen = map_.process(buf + 1, need - 3, snap, src_.now_us(), reply + 1);
-    if (unit == 0) continue;  // broadcast: executed, never answered
-    reply[0] = unit;
-    const std::uint16_t rcrc = crc16_modbus(reply, 1 + rlen);
-    reply[1 + rlen] = static_cast<std::uint8_t>(rcrc & 0xFF);
-    reply[2 + rlen] = static_cast<std::uint8_t>(rcrc >> 8);
-    int left = 3 + rlen;
-    const std::uint8_t* p = reply;
-    while (left > 0) {
-      const ssize_t w = ::write(fd, p, static_cast<std::size_t>(left));
-      if (w < 0) {
-        if (errno == EINTR) continue;
-        if (errno == EAGAIN) {
-          pollfd po{fd, POLLOUT, 0};
-          if (::poll(&po, 1, 100) > 0) continue;
-        }
-        break;
-      }
-      p += w;
-      left -= static_cast<int>(w);
-    }
-    if (left == 0) stats_.served.fetch_add(1);
   }
 }
 

@@ -65,6 +65,31 @@ try:
     rc, v, text = L.mbpoll(base + ["-a", "7", "-r", "1", "-c", "1", b])
     if rc != 0 or v.get(1) != 1:
         L.fail("unit 7 not answered after a foreign request\n" + text)
+    # A function code the server does not implement, carrying data (0x2B, read device id):
+    # answered with exception 01 "illegal function", framed by the line silence.
+    def crc16(data):
+        crc = 0xFFFF
+        for byte in data:
+            crc ^= byte
+            for _ in range(8):
+                crc = (crc >> 1) ^ 0xA001 if crc & 1 else crc >> 1
+        return bytes([crc & 0xFF, crc >> 8])
+    req = bytes([7, 0x2B, 0x0E, 0x01, 0x00])
+    fd = os.open(b, os.O_RDWR | os.O_NOCTTY)
+    try:
+        os.write(fd, req + crc16(req))
+        got = b""
+        end = time.time() + 2
+        import select
+        while len(got) < 5 and time.time() < end:
+            r, _, _ = select.select([fd], [], [], 0.2)
+            if r:
+                got += os.read(fd, 64)
+    finally:
+        os.close(fd)
+    want = bytes([7, 0x2B | 0x80, 0x01])
+    if got[:3] != want or got[3:5] != crc16(want):
+        L.fail("unknown function with data over RTU: expected exception 01, got %r" % got)
 finally:
     rc = L.stop(proc)
     socat.kill()
