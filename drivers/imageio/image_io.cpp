@@ -278,6 +278,20 @@ bool check_dims(int width, int height, int channels, const std::string& path, st
   return true;
 }
 
+// One row of 8-bit samples from src_channels to dst_channels (1 or 3): copy, grey -> RGB by
+// replication, or RGB -> grey with BT.709 luma weights.
+void convert_row8(const std::uint8_t* src, int src_channels, std::uint8_t* dst, int dst_channels, int width) {
+  if (src_channels == dst_channels) {
+    std::memcpy(dst, src, static_cast<std::size_t>(width) * static_cast<std::size_t>(src_channels));
+  } else if (src_channels == 1) {
+    for (int x = 0; x < width; ++x) dst[3 * x] = dst[3 * x + 1] = dst[3 * x + 2] = src[x];
+  } else {
+    for (int x = 0; x < width; ++x)
+      dst[x] = static_cast<std::uint8_t>((2126u * src[3 * x] + 7152u * src[3 * x + 1] + 722u * src[3 * x + 2] + 5000u) /
+                                         10000u);
+  }
+}
+
 }  // namespace
 
 bool read_image(const std::string& path, Image& out, std::string& err) {
@@ -345,16 +359,7 @@ bool read_image_into(const char* path, int want_width, int want_height, int want
   if (src_row > sizeof(tmp)) return fail(err, path, "row too wide");
   for (int y = 0; y < hd.height; ++y) {
     if (std::fread(tmp, 1, src_row, f.get()) != src_row) return fail(err, path, "truncated PGM/PPM data");
-    std::uint8_t* d = dst + stride_bytes * static_cast<std::size_t>(y);
-    if (hd.channels == want_channels) {
-      std::memcpy(d, tmp, src_row);
-    } else if (hd.channels == 1) {
-      for (int x = 0; x < hd.width; ++x) d[3 * x] = d[3 * x + 1] = d[3 * x + 2] = tmp[x];
-    } else {
-      for (int x = 0; x < hd.width; ++x)
-        d[x] = static_cast<std::uint8_t>((2126u * tmp[3 * x] + 7152u * tmp[3 * x + 1] + 722u * tmp[3 * x + 2] + 5000u) /
-                                         10000u);
-    }
+    convert_row8(tmp, hd.channels, dst + stride_bytes * static_cast<std::size_t>(y), want_channels, hd.width);
   }
   return true;
 }
@@ -528,16 +533,7 @@ bool ImageReader::read_open_file(int want_width, int want_height, int want_chann
   if (src_row > sizeof(tmp)) return fail(err, path, "row too wide");
   for (int y = 0; y < hd.height; ++y) {
     if (ImageReaderAccess::read(*this, tmp, src_row) != src_row) return fail(err, path, "truncated PGM/PPM data");
-    std::uint8_t* d = dst + stride_bytes * static_cast<std::size_t>(y);
-    if (hd.channels == want_channels) {
-      std::memcpy(d, tmp, src_row);
-    } else if (hd.channels == 1) {
-      for (int x = 0; x < hd.width; ++x) d[3 * x] = d[3 * x + 1] = d[3 * x + 2] = tmp[x];
-    } else {
-      for (int x = 0; x < hd.width; ++x)
-        d[x] = static_cast<std::uint8_t>((2126u * tmp[3 * x] + 7152u * tmp[3 * x + 1] + 722u * tmp[3 * x + 2] + 5000u) /
-                                         10000u);
-    }
+    convert_row8(tmp, hd.channels, dst + stride_bytes * static_cast<std::size_t>(y), want_channels, hd.width);
   }
   return true;
 }

@@ -8,18 +8,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/ini_lines.hpp"
 #include "imageio/image_io.hpp"
 #include "replay/replay_writer.hpp"
 
 namespace hc::drivers {
 namespace {
-
-std::string trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return s.substr(a, b - a);
-}
 
 bool file_exists(const std::string& path) {
   struct stat st {};
@@ -90,45 +84,31 @@ bool read_csv(const std::string& path, const char* header, std::size_t nfields, 
 
 bool parse_calib_text(const std::string& text, const std::string& origin, ReplayCalib& out, std::string& err) {
   out = ReplayCalib{};
-  std::istringstream in(text);
-  std::string line;
-  int lineno = 0;
   unsigned seen = 0;
   const char* required[] = {"width", "height", "focal_px", "cx", "cy", "baseline_mm"};
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    line = trim(line);
-    if (line.empty()) continue;
-    const std::size_t eq = line.find('=');
-    if (eq == std::string::npos) {
-      err = origin + ":" + std::to_string(lineno) + ": expected key = value";
-      return false;
-    }
-    const std::string key = trim(line.substr(0, eq));
-    const std::string val = trim(line.substr(eq + 1));
+  const bool ok = for_each_ini_line(text, origin, err, [&](const std::string& key, const std::string& val,
+                                                           std::string& why) {
     if (key == "bayer") {
       if (val != "RGGB" && val != "BGGR" && val != "GRBG" && val != "GBRG" && !val.empty()) {
-        err = origin + ":" + std::to_string(lineno) + ": bayer must be RGGB, BGGR, GRBG or GBRG";
+        why = "bayer must be RGGB, BGGR, GRBG or GBRG";
         return false;
       }
       out.bayer = val;
-      continue;
+      return true;
     }
     double v = 0;
     const bool known = key == "width" || key == "height" || key == "focal_px" || key == "cx" || key == "cy" ||
                        key == "baseline_mm" || key == "fps";
-    if (!known) continue;
+    if (!known) return true;
     if (!to_double(val, v)) {
-      err = origin + ":" + std::to_string(lineno) + ": " + key + ": not a number";
+      why = key + ": not a number";
       return false;
     }
     for (unsigned i = 0; i < 6; ++i)
       if (key == required[i]) seen |= 1u << i;
     if (key == "width" || key == "height") {
       if (v < 1 || v > 65535 || v != static_cast<double>(static_cast<long>(v))) {
-        err = origin + ":" + std::to_string(lineno) + ": " + key + ": must be a whole number of pixels";
+        why = key + ": must be a whole number of pixels";
         return false;
       }
       (key == "width" ? out.info.width : out.info.height) = static_cast<std::uint16_t>(v);
@@ -143,7 +123,9 @@ bool parse_calib_text(const std::string& text, const std::string& origin, Replay
     } else {
       out.info.fps = v;
     }
-  }
+    return true;
+  });
+  if (!ok) return false;
   for (unsigned i = 0; i < 6; ++i)
     if ((seen & (1u << i)) == 0) {
       err = origin + ": missing key " + required[i];

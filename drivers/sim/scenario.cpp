@@ -1,19 +1,14 @@
 // drivers/sim/scenario.cpp — the scenario INI parser and the built-in endless atrium scenario.
 #include "sim/scenario.hpp"
 
+#include "common/ini_lines.hpp"
+
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 namespace hc::drivers::sim {
 namespace {
-
-std::string trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return s.substr(a, b - a);
-}
 
 bool num(const std::string& s, double& v) {
   if (s.empty()) return false;
@@ -216,27 +211,10 @@ bool apply(Scenario& sc, const std::string& key, const std::string& val, std::st
 
 bool parse_scenario(const std::string& text, const std::string& origin, Scenario& out, std::string& err) {
   out = Scenario{};
-  std::istringstream in(text);
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    line = trim(line);
-    if (line.empty()) continue;
-    const std::size_t eq = line.find('=');
-    std::string why;
-    if (eq == std::string::npos) {
-      why = "expected key = value";
-    } else if (!apply(out, trim(line.substr(0, eq)), trim(line.substr(eq + 1)), why)) {
-      // why set by apply
-    } else {
-      continue;
-    }
-    err = origin + ":" + std::to_string(lineno) + ": " + why;
+  if (!for_each_ini_line(text, origin, err, [&](const std::string& key, const std::string& val, std::string& why) {
+        return apply(out, key, val, why);
+      }))
     return false;
-  }
   for (const auto& l : out.lines)
     if (l.from.x_mm == l.to.x_mm && l.from.y_mm == l.to.y_mm) {
       err = origin + ": line." + l.name + ": needs distinct from and to points";
