@@ -17,16 +17,22 @@ namespace hc::app {
 
 static const char kEvalHelp[] =
     "usage: headcount eval DIR [--config FILE] [--set key=value ...] [--board DIR] [--json OUT]\n"
-    "                          [--every N] [--match-mm MM]\n"
+    "                          [--every N] [--match-mm MM] [--from FRAME]\n"
     "\n"
     "Runs the whole pipeline on the replay directory DIR itself (the same configuration layers as\n"
     "`headcount replay`) and compares it with DIR/truth (docs/replay-format.md). Prints:\n"
-    "  count accuracy per line and direction  1 - |counted - true| / true (1 when both are 0)\n"
+    "  count accuracy per line and direction  1 - |counted - true| / true (1 when both are 0), over the\n"
+    "                                         countable crossings: made at or after the scored start by a\n"
+    "                                         person whose centre of gravity was in the image for the\n"
+    "                                         track's birth hits before it (all crossings are listed too)\n"
     "  MOTA, IDF1, ID switches                confirmed tracks vs visible truth people, matched per\n"
     "                                         frame by 3D distance <= --match-mm (default 500)\n"
     "  3D position error by distance band     matched pairs, by the true distance z (1 m bands)\n"
     "  shadow F-measure                       left labels vs truth/shadow (CDnet 0/50/255)\n"
     "  disparity error                        vs truth/disparity where both have a disparity\n"
+    "Scoring starts at --from FRAME (default: the first frame after the background has learned, as\n"
+    "CDnet's temporal ROI). Truth people whose centre of gravity is outside the image, or frames before\n"
+    "the start, are don't-care: neither a miss nor, when a track matches them, a false positive.\n"
     "Images are compared every --every N frames (default 5) after the background has learned.\n"
     "  --json OUT   the same figures, machine-readable\n"
     "\n"
@@ -57,7 +63,7 @@ double acc(long truth, long got) {
 int cmd_eval(int argc, char** argv) {
   Args args(argc, argv, 1,
             {{"--config", true, false}, {"--set", true, true}, {"--board", true, false}, {"--json", true, false},
-             {"--every", true, false}, {"--match-mm", true, false}});
+             {"--every", true, false}, {"--match-mm", true, false}, {"--from", true, false}});
   if (args.help()) {
     std::fputs(kEvalHelp, stdout);
     return 0;
@@ -72,6 +78,8 @@ int cmd_eval(int argc, char** argv) {
   const int every = std::max(1, std::atoi(args.get("--every", "5").c_str()));
   const double match_mm = std::atof(args.get("--match-mm", "500").c_str());
   if (match_mm <= 0) return usage_error("eval", "--match-mm must be positive");
+  const long from_arg = args.has("--from") ? std::atol(args.get("--from").c_str()) : -1;
+  if (args.has("--from") && from_arg < 0) return usage_error("eval", "--from must be a frame number >= 0");
 
   std::string err;
   std::vector<drivers::TruthTrack> truth_tracks;
@@ -97,9 +105,11 @@ int cmd_eval(int argc, char** argv) {
   std::vector<std::uint16_t> tdisp;
   std::vector<std::uint8_t> tshadow;
   fw::PipelineConfig pcfg;
+  long ready_frame = -1;  // first frame after the background has learned
   const long frames = run_replay(
       o,
       [&](std::uint32_t frame, const fw::PipelineOutput& out, const fw::Pipeline& pipe) {
+        if (ready_frame < 0 && !out.background_learning) ready_frame = frame;
         auto& hv = hyp_by_frame[frame];
         for (int i = 0; i < out.n_tracks; ++i) {
           const fw::TrackReport& t = out.tracks[i];
@@ -157,6 +167,27 @@ int cmd_eval(int argc, char** argv) {
     return 1;
   }
 
+  // Scored window and don't-care truth: before the start, or the centre of gravity outside the image.
+  const long start = from_arg >= 0 ? from_arg : std::max(0L, ready_frame);
+  const auto cares = [&](const drivers::TruthTrack& t) {
+    return static_cast<long>(t.frame) >= start && t.u >= 0 && t.v >= 0 && t.u < pcfg.width && t.v < pcfg.height;
+  };
+  std::map<std::int32_t, std::vector<std::uint32_t>> care_frames;  // person -> frames it is scored in
+  for (const auto& t : truth_tracks)
+    if (t.bbox_w > 0 && t.bbox_h > 0 && cares(t)) care_frames[t.id].push_back(t.frame);
+  const auto countable = [&](const drivers::TruthEvent& e) {
+    if (static_cast<long>(e.frame) < start || static_cast<long>(e.frame) >= frames) return false;
+    const auto it = care_frames.find(e.id);
+    if (it == care_frames.end()) return false;
+    long before = 0;
+    bool at = false;
+    for (const std::uint32_t f : it->second) {
+      before += f < e.frame;
+      at = at || (f + 2 >= e.frame && f <= e.frame + 2);
+    }
+    return at && before > pcfg.track.birth_hits;
+  };
+
   // MOTA (per-frame optimal matching by 3D distance), ID switches, position error bands.
   auto assign = std::make_unique<fw::Assignment<kMaxEvalRows, kMaxEvalCols>>();
   std::vector<std::int64_t> cost(static_cast<std::size_t>(kMaxEvalRows) * kMaxEvalCols);
@@ -176,13 +207,14 @@ int cmd_eval(int argc, char** argv) {
       n = std::min(n, kMaxEvalRows);
       m = std::min(m, kMaxEvalCols - n);
     }
-    gt += n;
-    hyp_dets += m;
+    int n_care = 0;
+    for (int i = 0; i < n; ++i) n_care += cares(*tv[i]);
+    gt += n_care;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < m; ++j) {
         const double d = std::hypot(tv[i]->x_mm - hv[j].x, tv[i]->y_mm - hv[j].y, tv[i]->z_mm - hv[j].z);
         cost[static_cast<std::size_t>(i) * kMaxEvalCols + j] = d <= match_mm ? static_cast<std::int64_t>(d) : fw::kNoAssignCost;
-        if (d <= match_mm) ++pair_frames[{tv[i]->id, hv[j].id}];
+        if (d <= match_mm && cares(*tv[i])) ++pair_frames[{tv[i]->id, hv[j].id}];
       }
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < n; ++k)
@@ -190,10 +222,14 @@ int cmd_eval(int argc, char** argv) {
             k == i ? static_cast<std::int64_t>(match_mm) + 1 : fw::kNoAssignCost;
     int r2c[kMaxEvalRows];
     if (n > 0 && !assign->solve(cost.data(), n, n + m, r2c)) continue;
-    int matched = 0;
+    int matched = 0, matched_dont_care = 0;
     for (int i = 0; i < n; ++i) {
       const int j = r2c[i];
       if (j < 0 || j >= m) continue;
+      if (!cares(*tv[i])) {  // a track on a don't-care person: neither hit nor false positive
+        ++matched_dont_care;
+        continue;
+      }
       ++matched;
       const auto it = last_match.find(tv[i]->id);
       if (it != last_match.end() && it->second != hv[j].id) ++idsw;
@@ -204,15 +240,18 @@ int cmd_eval(int argc, char** argv) {
       b.sum_err += err3;
       b.sum_z += tv[i]->z_mm;
     }
+    if (f < start) continue;  // before the scored window nothing counts, not even false positives
     matches += matched;
-    fn += n - matched;
-    fp += m - matched;
+    hyp_dets += m - matched_dont_care;
+    fn += n_care - matched;
+    fp += m - matched - matched_dont_care;
   }
   const double mota = gt > 0 ? 1.0 - static_cast<double>(fn + fp + idsw) / static_cast<double>(gt) : 0.0;
   std::map<std::int32_t, int> gt_ids;
   for (const auto& [f, tv] : truth_by_frame)
     if (static_cast<long>(f) < frames)
-      for (const auto* t : tv) gt_ids.emplace(t->id, 0);
+      for (const auto* t : tv)
+        if (cares(*t)) gt_ids.emplace(t->id, 0);
   // IDF1: one-to-one truth id <-> track id maximising frames matched together.
   std::map<std::uint32_t, int> hyp_ids;
   for (const auto& [k, c] : pair_frames) hyp_ids.emplace(k.second, 0);
@@ -235,9 +274,11 @@ int cmd_eval(int argc, char** argv) {
   const double idsw_per_100 = gt_ids.empty() ? 0.0 : 100.0 * idsw / static_cast<double>(gt_ids.size());
 
   // Counts per line and direction.
-  std::map<std::pair<std::string, bool>, long> truth_count;
-  for (const auto& e : truth_events)
-    if (static_cast<long>(e.frame) < frames) ++truth_count[{e.line, e.in}];
+  std::map<std::pair<std::string, bool>, long> truth_count, truth_all;
+  for (const auto& e : truth_events) {
+    if (static_cast<long>(e.frame) < frames) ++truth_all[{e.line, e.in}];
+    if (countable(e)) ++truth_count[{e.line, e.in}];
+  }
   std::vector<std::string> line_names;
   for (int i = 0; i < pcfg.n_lines; ++i) line_names.emplace_back(pcfg.lines[i].name);
   for (const auto& [k, c] : truth_count)
@@ -259,15 +300,16 @@ int cmd_eval(int argc, char** argv) {
   const double disp_bad1_pct = disp_n > 0 ? 100.0 * disp_bad1 / static_cast<double>(disp_n) : 0.0;
   const double disp_cov_pct = disp_truth_fg > 0 ? 100.0 * disp_covered / static_cast<double>(disp_truth_fg) : 0.0;
 
-  std::printf("eval %s: %ld frames, %zu truth people, %ld images compared\n", o.dir.c_str(), frames, gt_ids.size(),
-              images_compared);
-  std::printf("%-24s %-4s %6s %6s %8s\n", "line", "dir", "truth", "count", "accuracy");
+  std::printf("eval %s: %ld frames, scored from frame %ld, %zu truth people, %ld images compared\n", o.dir.c_str(),
+              frames, start, gt_ids.size(), images_compared);
+  std::printf("%-24s %-4s %6s %9s %6s %8s\n", "line", "dir", "truth", "countable", "count", "accuracy");
   double min_acc = 1.0;
   for (const auto& name : line_names)
     for (bool in : {true, false}) {
       const long t = truth_count[{name, in}], c = counted[{name, in}];
       min_acc = std::min(min_acc, acc(t, c));
-      std::printf("%-24s %-4s %6ld %6ld %7.1f%%\n", name.c_str(), in ? "in" : "out", t, c, 100 * acc(t, c));
+      std::printf("%-24s %-4s %6ld %9ld %6ld %7.1f%%\n", name.c_str(), in ? "in" : "out", truth_all[{name, in}], t, c,
+                  100 * acc(t, c));
     }
   std::printf("MOTA %.3f  (gt %ld, fn %ld, fp %ld, idsw %ld)  IDF1 %.3f  ID switches %ld = %.2f per 100 tracks\n",
               mota, gt, fn, fp, idsw, idf1, idsw, idsw_per_100);
@@ -287,13 +329,15 @@ int cmd_eval(int argc, char** argv) {
       std::fprintf(stderr, "headcount eval: cannot write %s\n", args.get("--json").c_str());
       return 1;
     }
-    std::fprintf(f, "{\"frames\":%ld,\"truth_people\":%zu,\"lines\":[", frames, gt_ids.size());
+    std::fprintf(f, "{\"frames\":%ld,\"scored_from\":%ld,\"truth_people\":%zu,\"lines\":[", frames, start, gt_ids.size());
     bool first = true;
     for (const auto& name : line_names) {
       const long ti = truth_count[{name, true}], ci = counted[{name, true}], to = truth_count[{name, false}],
                  co = counted[{name, false}];
-      std::fprintf(f, "%s{\"name\":\"%s\",\"truth_in\":%ld,\"in\":%ld,\"truth_out\":%ld,\"out\":%ld,\"acc_in\":%.4f,\"acc_out\":%.4f}",
-                   first ? "" : ",", name.c_str(), ti, ci, to, co, acc(ti, ci), acc(to, co));
+      std::fprintf(f, "%s{\"name\":\"%s\",\"truth_in\":%ld,\"in\":%ld,\"truth_out\":%ld,\"out\":%ld,\"acc_in\":%.4f,\"acc_out\":%.4f,"
+                   "\"all_truth_in\":%ld,\"all_truth_out\":%ld}",
+                   first ? "" : ",", name.c_str(), ti, ci, to, co, acc(ti, ci), acc(to, co), truth_all[{name, true}],
+                   truth_all[{name, false}]);
       first = false;
     }
     std::fprintf(f, "],\"min_count_accuracy\":%.4f,\"mota\":%.4f,\"idf1\":%.4f,\"id_switches\":%ld,"

@@ -180,15 +180,15 @@ int cmd_replay(int argc, char** argv) {
           for (int i = 0; i < nr; ++i)
             std::fprintf(stderr, "  region %d px  box u %d..%d v %d..%d = %d x %d mm  d %.2f\n", rg[i].n_px, rg[i].min_u,
                          rg[i].max_u, rg[i].min_v, rg[i].max_v,
-                         fw::pixels_to_mm(pipe.geometry(), rg[i].max_u - rg[i].min_u + 1, rg[i].disparity_q4),
-                         fw::pixels_to_mm(pipe.geometry(), rg[i].max_v - rg[i].min_v + 1, rg[i].disparity_q4),
-                         rg[i].disparity_q4 / 16.0);
+                         fw::pixels_to_mm_q8(pipe.geometry(), rg[i].max_u - rg[i].min_u + 1, rg[i].disparity_q8),
+                         fw::pixels_to_mm_q8(pipe.geometry(), rg[i].max_v - rg[i].min_v + 1, rg[i].disparity_q8),
+                         rg[i].disparity_q8 / 256.0);
           const fw::Measurement* m = nullptr;
           const int nm = pipe.measurements(&m);
           for (int i = 0; i < nm; ++i)
-            std::fprintf(stderr, "  candidate x,y,z %d,%d,%d mm  w x h %d x %d mm  %d px  u,v,d %.1f,%.1f,%.2f\n",
+            std::fprintf(stderr, "  candidate x,y,z %d,%d,%d mm  w x h %d x %d mm  %d px  u,v,d %.1f,%.1f,%.3f\n",
                          m[i].x_mm, m[i].y_mm, m[i].z_mm, m[i].width_mm, m[i].height_mm, m[i].n_px, m[i].u_q4 / 16.0,
-                         m[i].v_q4 / 16.0, m[i].d_q4 / 16.0);
+                         m[i].v_q4 / 16.0, m[i].d_q8 / 256.0);
           for (int i = 0; i < out.n_tracks; ++i)
             std::fprintf(stderr, "  track %u%s x,y,z %d,%d,%d\n", out.tracks[i].id, out.tracks[i].confirmed ? "" : "?",
                          out.tracks[i].pos.x_mm, out.tracks[i].pos.y_mm, out.tracks[i].pos.z_mm);

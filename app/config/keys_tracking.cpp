@@ -37,6 +37,11 @@ static const KeyDesc kTrackingKeys[] = {
      "smallest 3D width of a person region (a small far person's visible width is ~230), mm"},
     {"vision.label.max_width_mm", KeyType::integer, "1500", 0, 10000, nullptr,
      "largest 3D width of a region still taken as a person (a group side by side is one region), mm"},
+    // Region disparity refinement (firmware/refine.hpp).
+    {"vision.refine.iterations", KeyType::integer, "4", 0, 20, nullptr,
+     "Gauss-Newton steps that re-estimate each region's disparity from the grey images (0 = off: the mean of its pixels)"},
+    {"vision.refine.max_residual", KeyType::integer, "48", 1, 255, nullptr,
+     "pixels whose left/right grey levels differ by more than this are left out of the refinement, grey levels"},
     // EKF tracking (firmware/tracker.hpp).
     {"vision.track.birth_hits", KeyType::integer, "3", 1, 100, nullptr,
      "measurement updates before a new track is confirmed (and counted), frames"},
@@ -123,6 +128,8 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   fw::LabelParams& lp = out.label;
   lp.disparity_step_q4 = static_cast<int>(std::lround(cfg.get_real("vision.label.disparity_step_px") * 16));
   lp.min_region_px = as_int(cfg, "vision.label.min_region_px");
+  out.refine.iterations = as_int(cfg, "vision.refine.iterations");
+  out.refine.max_residual = as_int(cfg, "vision.refine.max_residual");
   lp.min_fragment_px = as_int(cfg, "vision.label.min_fragment_px");
   lp.merge_mm = as_int(cfg, "vision.label.merge_mm");
   lp.min_height_mm = as_int(cfg, "vision.label.min_height_mm");

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # ci/bench.d/accuracy.sh BUILD_DIR — renders every shipped scenario, runs `headcount eval` on it with
 # shadow detection on and off, and prints one table (docs/accuracy.md explains the columns).
+# Counts are shown as counted/countable(all truth crossings) per line and direction.
 set -u
 build=${1:-build}
 hc="$build/headcount"
@@ -25,7 +26,7 @@ for s in "$src"/board/host-sim/scenarios/*.ini; do
     python3 - "$tmp/$name.$shadow.json" "$name" "$shadow" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
-lines = " ".join(f"{l['name']}:{l['in']}/{l['truth_in']}in,{l['out']}/{l['truth_out']}out" for l in j["lines"])
+lines = " ".join(f"{l['name']}:{l['in']}/{l['truth_in']}({l['all_truth_in']})in,{l['out']}/{l['truth_out']}({l['all_truth_out']})out" for l in j["lines"])
 near5 = [b for b in j["pos_err"] if b["band_m"] == 5]
 e5 = f"{near5[0]['pct']:.2f}" if near5 else "-"
 print(f"{sys.argv[2]:<16} {sys.argv[3]:<7} {100*j['min_count_accuracy']:6.1f}%  {lines}")

@@ -249,14 +249,14 @@ const char* builtin_scenario_text() {
          "group_prob = 0.2\n"
          "dwell_prob = 0.1\n"
          "uturn_prob = 0.05\n"
-         "line.ground.from = -1300,9000\n"
-         "line.ground.to = 5800,9000\n"
+         "line.ground.from = -1000,8000\n"
+         "line.ground.to = 5000,8000\n"
          "line.ground.in = left\n"
-         "line.gallery.from = -8800,8000\n"
-         "line.gallery.to = -1700,8000\n"
+         "line.gallery.from = -4600,10000\n"
+         "line.gallery.to = -1700,10000\n"
          "line.gallery.in = right\n"
-         "zone.ground_near.rect = -1400,2000,5900,9000\n"
-         "zone.gallery_all.rect = -8900,2000,-1600,15000\n";
+         "zone.ground_near.rect = -1400,6000,5900,12000\n"
+         "zone.gallery_all.rect = -4800,8000,-1600,15000\n";
 }
 
 }  // namespace hc::drivers::sim

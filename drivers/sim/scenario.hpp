@@ -45,7 +45,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   // camera mount
   double mount_height_mm = 7500;  // above the ground floor
-  double tilt_deg = 40;           // optical axis below horizontal
+  double tilt_deg = 30;           // optical axis below horizontal
   // people
   double arrival_per_min = 20;
   int initial_people = 4;

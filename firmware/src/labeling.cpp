@@ -27,18 +27,27 @@ StereoGeometry StereoGeometry::make(double baseline_mm, double focal_px, double 
 
 bool measure_point(const StereoGeometry& g, std::int32_t u_q4, std::int32_t v_q4, std::int32_t d_q4, std::int32_t& x_mm,
                    std::int32_t& y_mm, std::int32_t& z_mm) {
-  if (d_q4 <= 0) return false;
-  // z = b f / d: (b_q8 / 256) (f_q8 / 256) / (d_q4 / 16)
-  z_mm = clamp32(div_round(g.baseline_q8 * g.focal_q8 * 16, std::int64_t{65536} * d_q4));
-  // x = z (u - u0) / f = b (u - u0) / d: (b_q8 / 256) ((u_q4 - cx_q4) / 16) / (d_q4 / 16)
-  x_mm = clamp32(div_round(g.baseline_q8 * (u_q4 - g.cx_q4), std::int64_t{256} * d_q4));
-  y_mm = clamp32(div_round(g.baseline_q8 * (v_q4 - g.cy_q4), std::int64_t{256} * d_q4));
+  return measure_point_q8(g, u_q4, v_q4, d_q4 * 16, x_mm, y_mm, z_mm);
+}
+
+bool measure_point_q8(const StereoGeometry& g, std::int32_t u_q4, std::int32_t v_q4, std::int32_t d_q8,
+                      std::int32_t& x_mm, std::int32_t& y_mm, std::int32_t& z_mm) {
+  if (d_q8 <= 0) return false;
+  // z = b f / d: (b_q8 / 256) (f_q8 / 256) / (d_q8 / 256)
+  z_mm = clamp32(div_round(g.baseline_q8 * g.focal_q8, std::int64_t{256} * d_q8));
+  // x = z (u - u0) / f = b (u - u0) / d: (b_q8 / 256) ((u_q4 - cx_q4) / 16) / (d_q8 / 256)
+  x_mm = clamp32(div_round(g.baseline_q8 * (u_q4 - g.cx_q4), std::int64_t{16} * d_q8));
+  y_mm = clamp32(div_round(g.baseline_q8 * (v_q4 - g.cy_q4), std::int64_t{16} * d_q8));
   return true;
 }
 
 std::int32_t pixels_to_mm(const StereoGeometry& g, std::int32_t px, std::int32_t d_q4) {
-  if (d_q4 <= 0) return 0;
-  return clamp32(div_round(g.baseline_q8 * px * 16, std::int64_t{256} * d_q4));
+  return pixels_to_mm_q8(g, px, d_q4 * 16);
+}
+
+std::int32_t pixels_to_mm_q8(const StereoGeometry& g, std::int32_t px, std::int32_t d_q8) {
+  if (d_q8 <= 0) return 0;
+  return clamp32(div_round(g.baseline_q8 * px, std::int64_t{d_q8}));
 }
 
 struct Labeler::Storage {
@@ -189,7 +198,7 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
     const std::int64_t n = std::max(1, g.n_px);
     g.cog_u_q4 = static_cast<std::int32_t>(div_round(s.sum_u[i] * 16, n));
     g.cog_v_q4 = static_cast<std::int32_t>(div_round(s.sum_v[i] * 16, n));
-    g.disparity_q4 = static_cast<std::int32_t>(div_round(s.sum_d[i], n));
+    g.disparity_q8 = static_cast<std::int32_t>(div_round(s.sum_d[i] * 16, n));
   }
   return n_out;
 }
@@ -203,18 +212,18 @@ int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regio
     merged = false;
     for (int i = 0; i < n_regions && !merged; ++i) {
       std::int32_t xi, yi, zi;
-      if (!measure_point(g, regions[i].cog_u_q4, regions[i].cog_v_q4, regions[i].disparity_q4, xi, yi, zi)) continue;
+      if (!measure_point_q8(g, regions[i].cog_u_q4, regions[i].cog_v_q4, regions[i].disparity_q8, xi, yi, zi)) continue;
       for (int j = i + 1; j < n_regions; ++j) {
         Region& a = regions[i];
         const Region& b = regions[j];
         if (b.max_u + 1 < a.min_u || a.max_u + 1 < b.min_u) continue;  // columns do not overlap
         std::int32_t xj, yj, zj;
-        if (!measure_point(g, b.cog_u_q4, b.cog_v_q4, b.disparity_q4, xj, yj, zj)) continue;
+        if (!measure_point_q8(g, b.cog_u_q4, b.cog_v_q4, b.disparity_q8, xj, yj, zj)) continue;
         if (std::abs(xi - xj) > p.merge_mm || std::abs(zi - zj) > p.merge_mm) continue;
         const std::int64_t na = a.n_px, nb = b.n_px, n = na + nb;
         a.cog_u_q4 = static_cast<std::int32_t>(div_round(a.cog_u_q4 * na + b.cog_u_q4 * nb, n));
         a.cog_v_q4 = static_cast<std::int32_t>(div_round(a.cog_v_q4 * na + b.cog_v_q4 * nb, n));
-        a.disparity_q4 = static_cast<std::int32_t>(div_round(a.disparity_q4 * na + b.disparity_q4 * nb, n));
+        a.disparity_q8 = static_cast<std::int32_t>(div_round(a.disparity_q8 * na + b.disparity_q8 * nb, n));
         a.n_px = static_cast<std::int32_t>(n);
         a.min_u = std::min(a.min_u, b.min_u);
         a.max_u = std::max(a.max_u, b.max_u);
@@ -232,15 +241,15 @@ int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regio
     const Region& r = regions[i];
     if (r.n_px < p.min_region_px) continue;
     Measurement m;
-    if (!measure_point(g, r.cog_u_q4, r.cog_v_q4, r.disparity_q4, m.x_mm, m.y_mm, m.z_mm)) continue;
+    if (!measure_point_q8(g, r.cog_u_q4, r.cog_v_q4, r.disparity_q8, m.x_mm, m.y_mm, m.z_mm)) continue;
     m.u_q4 = r.cog_u_q4;
     m.v_q4 = r.cog_v_q4;
-    m.d_q4 = r.disparity_q4;
+    m.d_q8 = r.disparity_q8;
     m.n_px = r.n_px;
-    m.width_mm = pixels_to_mm(g, r.max_u - r.min_u + 1, r.disparity_q4);
-    m.height_mm = pixels_to_mm(g, r.max_v - r.min_v + 1, r.disparity_q4);
+    m.width_mm = pixels_to_mm_q8(g, r.max_u - r.min_u + 1, r.disparity_q8);
+    m.height_mm = pixels_to_mm_q8(g, r.max_v - r.min_v + 1, r.disparity_q8);
     std::int32_t tx, tz;
-    measure_point(g, r.cog_u_q4, r.min_v * 16, r.disparity_q4, tx, m.top_y_mm, tz);
+    measure_point_q8(g, r.cog_u_q4, r.min_v * 16, r.disparity_q8, tx, m.top_y_mm, tz);
     if (m.height_mm < p.min_height_mm || m.height_mm > p.max_height_mm) continue;
     if (m.width_mm < p.min_width_mm || m.width_mm > p.max_width_mm) continue;
     if (n >= out_capacity) {

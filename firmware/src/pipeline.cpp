@@ -97,6 +97,10 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
   const std::uint64_t t3 = now();
   if (vision) {
     p.n_regions = p.labeler.label(p.disparity_q4.view(), p.regions, hc::cap::kMaxRegions);
+    if (p.cfg.refine.iterations > 0)
+      for (int i = 0; i < p.n_regions; ++i)
+        p.regions[i].disparity_q8 = refine_disparity_q8(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(),
+                                                        p.regions[i], p.cfg.refine);
     p.n_meas = measure_regions(p.geo, p.cfg.label, p.regions, p.n_regions, p.meas, hc::cap::kMaxMeasurements,
                                &out.dropped_measurements, &p.n_merged);
   }

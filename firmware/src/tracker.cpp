@@ -7,7 +7,7 @@ namespace hc::fw {
 
 namespace {
 EkfMeas<Q24> to_meas(const Measurement& m) {
-  return {Q24::from_fraction(m.u_q4, 4), Q24::from_fraction(m.v_q4, 4), Q24::from_fraction(m.d_q4, 4)};
+  return {Q24::from_fraction(m.u_q4, 4), Q24::from_fraction(m.v_q4, 4), Q24::from_fraction(m.d_q8, 8)};
 }
 }  // namespace
 

@@ -26,13 +26,14 @@ struct LabelParams {
 struct Region {
   std::int32_t n_px = 0;
   std::int32_t cog_u_q4 = 0, cog_v_q4 = 0;   // centre of gravity
-  std::int32_t disparity_q4 = 0;             // mean disparity of the region
+  std::int32_t disparity_q8 = 0;             // mean disparity of the region, 1/256 px (refine_disparity_q8 sharpens it)
   std::int16_t min_u = 0, min_v = 0, max_u = 0, max_v = 0;  // bounding box, inclusive
 };
 
 // A region measured in 3D (Eqs. (2)-(3)), in the camera frame, mm.
 struct Measurement {
-  std::int32_t u_q4 = 0, v_q4 = 0, d_q4 = 0;  // the EKF's measurement (u, v, d)
+  std::int32_t u_q4 = 0, v_q4 = 0;            // the EKF's measurement (u, v, d): centre, 1/16 px
+  std::int32_t d_q8 = 0;                      // and disparity, 1/256 px
   std::int32_t x_mm = 0, y_mm = 0, z_mm = 0;
   std::int32_t width_mm = 0, height_mm = 0;   // from the bounding box and z
   std::int32_t top_y_mm = 0;                  // y of the box's top row at the region's depth (head)
@@ -51,8 +52,13 @@ struct StereoGeometry {
 // y likewise. false (no output) for d_q4 <= 0.
 bool measure_point(const StereoGeometry& g, std::int32_t u_q4, std::int32_t v_q4, std::int32_t d_q4,
                    std::int32_t& x_mm, std::int32_t& y_mm, std::int32_t& z_mm);
+// The same with the disparity in 1/256 px (a region's mean is finer than one pixel's 1/16 px: at
+// 3 px disparity one 1/16 step is 2 % of z).
+bool measure_point_q8(const StereoGeometry& g, std::int32_t u_q4, std::int32_t v_q4, std::int32_t d_q8,
+                      std::int32_t& x_mm, std::int32_t& y_mm, std::int32_t& z_mm);
 // A length of `px` image pixels at disparity d_q4, in mm (= z * px * p / f = b * px / d).
 std::int32_t pixels_to_mm(const StereoGeometry& g, std::int32_t px, std::int32_t d_q4);
+std::int32_t pixels_to_mm_q8(const StereoGeometry& g, std::int32_t px, std::int32_t d_q8);
 
 // The region counter's worst case. With 8-connectivity a pixel takes a new provisional label only
 // when none of its four already-visited neighbours (W, NW, N, NE) joins it. For a plain mask (all

@@ -7,6 +7,7 @@
 #include "firmware/counting.hpp"
 #include "firmware/image.hpp"
 #include "firmware/labeling.hpp"
+#include "firmware/refine.hpp"
 #include "firmware/shadow.hpp"
 #include "firmware/stereo.hpp"
 #include "firmware/tracker.hpp"
@@ -28,6 +29,7 @@ struct PipelineConfig {
   ShadowParams shadow;
   StereoParams stereo;
   LabelParams label;
+  RefineParams refine;
   TrackParams track;
 };
 

@@ -42,10 +42,10 @@ TEST(TrackLabeling, SeparatesAdjacentPeopleAtDifferentDepths) {
   EXPECT_EQ(r[0].max_v, 40);
   EXPECT_EQ(r[0].cog_u_q4, 232);  // 14.5 px
   EXPECT_EQ(r[0].cog_v_q4, 360);  // 22.5 px
-  EXPECT_EQ(r[0].disparity_q4, 320);
-  EXPECT_EQ(r[1].disparity_q4, 192);
+  EXPECT_EQ(r[0].disparity_q8, 320 * 16);
+  EXPECT_EQ(r[1].disparity_q8, 192 * 16);
   EXPECT_EQ(r[2].n_px, 13 * 36);
-  EXPECT_EQ(r[2].disparity_q4, (10 * 320 + 3 * 328 + 6) / 13);
+  EXPECT_EQ(r[2].disparity_q8, (16 * (10 * 320 + 3 * 328) + 6) / 13);  // finer than 1/16 px
   EXPECT_EQ(lab->overflow_px(), 0u);
 }
 
@@ -167,7 +167,7 @@ TEST(TrackMeasure, SizeFiltersRejectNonPeople) {
   LabelParams p;  // person: height 600..2300 mm, width 150..1500 mm
   Region person, bird, cart;
   // d = 16 px -> z = 3000 mm, 1 px = 7.5 mm
-  person.disparity_q4 = bird.disparity_q4 = cart.disparity_q4 = 16 * 16;
+  person.disparity_q8 = bird.disparity_q8 = cart.disparity_q8 = 16 * 256;
   person.min_u = 100, person.max_u = 159, person.min_v = 50, person.max_v = 279;  // 450 x 1725 mm
   bird.min_u = 10, bird.max_u = 19, bird.min_v = 10, bird.max_v = 15;             // 75 x 45 mm
   cart.min_u = 200, cart.max_u = 499, cart.min_v = 300, cart.max_v = 399;         // 2250 x 750 mm
@@ -194,7 +194,7 @@ TEST(TrackMeasure, SmallPeopleAreCandidatesShadowStripsAreNot) {
   const StereoGeometry g = StereoGeometry::make(120, 256.75, 159.5, 119.5);
   LabelParams p;
   Region child, strip, bag;
-  child.disparity_q4 = strip.disparity_q4 = bag.disparity_q4 = 49;  // 3.06 px, z = 10.06 m, 1 px = 39 mm
+  child.disparity_q8 = strip.disparity_q8 = bag.disparity_q8 = 49 * 16;  // 3.06 px, z = 10.06 m, 1 px = 39 mm
   child.min_u = 149, child.max_u = 154, child.min_v = 132, child.max_v = 152;  // 235 x 823 mm
   strip.min_u = 100, strip.max_u = 129, strip.min_v = 200, strip.max_v = 202;  // 1176 x 118 mm
   bag.min_u = 200, bag.max_u = 202, bag.min_v = 150, bag.max_v = 158;          // 118 x 353 mm
@@ -220,14 +220,14 @@ TEST(TrackMeasure, FragmentsOfOnePersonMerge) {
   LabelParams p;
   p.min_region_px = 100;
   Region head, legs, behind;
-  head.disparity_q4 = 16 * 16;
-  legs.disparity_q4 = 16 * 16 + 4;
+  head.disparity_q8 = 16 * 256;
+  legs.disparity_q8 = 16 * 256 + 64;
   head.min_u = 120, head.max_u = 140, head.min_v = 50, head.max_v = 149;
   legs.min_u = 110, legs.max_u = 150, legs.min_v = 160, legs.max_v = 279;
   head.cog_u_q4 = 130 * 16, head.cog_v_q4 = 100 * 16, head.n_px = 60;
   legs.cog_u_q4 = 130 * 16, legs.cog_v_q4 = 220 * 16, legs.n_px = 90;
   behind = legs;
-  behind.disparity_q4 = 10 * 16;  // 4.8 m
+  behind.disparity_q8 = 10 * 256;  // 4.8 m
   behind.n_px = 400;
   Region r[] = {head, legs, behind};
   Measurement m[4];

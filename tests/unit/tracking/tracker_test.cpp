@@ -62,7 +62,7 @@ Measurement meas_at(double x, double y, double z, int height_mm = 1700) {
   Measurement m;
   m.u_q4 = static_cast<std::int32_t>(std::lround((x * kF / z + kCx) * 16));
   m.v_q4 = static_cast<std::int32_t>(std::lround((y * kF / z + kCy) * 16));
-  m.d_q4 = static_cast<std::int32_t>(std::lround(kB * kF / z * 16));
+  m.d_q8 = static_cast<std::int32_t>(std::lround(kB * kF / z * 256));
   m.x_mm = static_cast<std::int32_t>(x);
   m.y_mm = static_cast<std::int32_t>(y);
   m.z_mm = static_cast<std::int32_t>(z);
@@ -173,7 +173,7 @@ TEST(TrackTracker, FollowsAWalkerWithSmallError) {
     Measurement m = meas_at(x, 300, z);
     m.u_q4 += static_cast<int>(noise(rng) * 16);
     m.v_q4 += static_cast<int>(noise(rng) * 16);
-    m.d_q4 += static_cast<int>(noise(rng) * 2);
+    m.d_q8 += static_cast<int>(noise(rng) * 32);
     t->step(&m, 1);
     if (k > 30) {
       const Track* tr = find_id(*t, 1);
