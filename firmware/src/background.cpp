@@ -24,6 +24,7 @@ struct BackgroundModel::State {
   bool seeded = false;      // the first frame has initialised bg
   int global_run = 0;       // consecutive frames with most pixels foreground
   std::uint32_t global_changes = 0;
+  std::uint32_t gain_rescales = 0;  // of them, followed by scaling the model (no relearn)
   std::uint32_t fg_px = 0;
   std::unique_ptr<std::uint16_t[]> bg_q8, sp_q8;
   std::unique_ptr<std::uint8_t[]> bg8;  // background() image, rows packed
@@ -169,11 +170,79 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
   if (p.global_change_frames > 0 && static_cast<std::uint64_t>(count) * 100 > npx * p.global_change_pct) {
     if (++s.global_run >= p.global_change_frames) {
       ++s.global_changes;
-      relearn();
+      if (!rescale_gain(frame)) relearn();  // a gain step is followed at once; anything else relearns
+      s.global_run = 0;
     }
   } else {
     s.global_run = 0;
   }
+}
+
+// A camera gain or exposure step multiplies every pixel by about the same factor per channel. Its
+// estimate is the median of frame / background over a 1-in-16 sample (people are a minority of
+// pixels); the model is scaled by it (spread too) when the scaled model explains the frame, i.e.
+// when most sampled pixels are then background again. Rare event: cost is not per frame.
+bool BackgroundModel::rescale_gain(ImageView<const std::uint8_t> frame) {
+  State& s = *s_;
+  const BackgroundParams& p = s.p;
+  constexpr int kBins = 512;  // ratio in 1/64, 0 .. 8
+  std::uint32_t hist[kBins];
+  std::int32_t gain_q6[3] = {64, 64, 64};
+  const int rowlen = s.w * s.c;
+  for (int ch = 0; ch < s.c; ++ch) {
+    for (auto& b : hist) b = 0;
+    std::uint32_t n = 0;
+    for (int y = 0; y < s.h; y += 4) {
+      const std::uint8_t* in = frame.row(y);
+      const std::uint8_t* bg = s.bg8.get() + static_cast<std::ptrdiff_t>(y) * rowlen;
+      for (int x = 0; x < s.w; x += 4) {
+        const int b = bg[x * s.c + ch], v = in[x * s.c + ch];
+        if (b < 16 || v >= 250) continue;  // too dark to divide, or saturated
+        ++hist[std::min(kBins - 1, v * 64 / b)];
+        ++n;
+      }
+    }
+    if (n < 64) return false;
+    std::uint32_t acc = 0;
+    int med = 0;
+    while (med < kBins - 1 && (acc += hist[med]) * 2 < n) ++med;
+    if (med < 16 || med > 4 * 64) return false;  // beyond 4x either way: not a gain step
+    gain_q6[ch] = med;
+  }
+  // Would the scaled model explain the frame?
+  std::uint32_t sampled = 0, still_fg = 0;
+  for (int y = 0; y < s.h; y += 4) {
+    const std::uint8_t* in = frame.row(y);
+    const std::uint16_t* bq = s.bg_q8.get() + static_cast<std::ptrdiff_t>(y) * rowlen;
+    const std::uint16_t* sq = s.sp_q8.get() + static_cast<std::ptrdiff_t>(y) * rowlen;
+    for (int x = 0; x < s.w; x += 4) {
+      bool fg = false;
+      for (int ch = 0; ch < s.c; ++ch) {  // the classification apply() would make with the scaled model
+        const int i = x * s.c + ch;
+        const std::int32_t want_q8 = std::min<std::int32_t>(255 * 256, bq[i] * gain_q6[ch] / 64);
+        const std::int32_t thr_q8 = std::max<std::int32_t>(p.min_threshold << 8, sq[i] * gain_q6[ch] / 64 * p.k_sigma_q4 / 16);
+        fg = fg || std::abs(in[i] * 256 - want_q8) > thr_q8;
+      }
+      still_fg += fg;
+      ++sampled;
+    }
+  }
+  // People and noise leave a few percent; a changed scene (or an offset, not a gain) leaves many.
+  if (static_cast<std::uint64_t>(still_fg) * 100 > static_cast<std::uint64_t>(sampled) * 10) return false;
+  for (int y = 0; y < s.h; ++y) {
+    const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
+    std::uint16_t* bq = s.bg_q8.get() + off;
+    std::uint16_t* sq = s.sp_q8.get() + off;
+    std::uint8_t* b8 = s.bg8.get() + off;
+    for (int i = 0; i < rowlen; ++i) {
+      const std::int32_t g = gain_q6[i % s.c];
+      bq[i] = static_cast<std::uint16_t>(std::min<std::int32_t>(255 * 256, bq[i] * g / 64));
+      sq[i] = static_cast<std::uint16_t>(std::min<std::int32_t>(65535, sq[i] * g / 64));
+      b8[i] = static_cast<std::uint8_t>((bq[i] + 128) >> 8 > 255 ? 255 : (bq[i] + 128) >> 8);
+    }
+  }
+  ++s.gain_rescales;
+  return true;
 }
 
 ImageView<const std::uint8_t> BackgroundModel::background() const {
@@ -192,6 +261,7 @@ void BackgroundModel::relearn() {
 
 bool BackgroundModel::learning() const { return s_ ? s_->learning : true; }
 std::uint32_t BackgroundModel::global_changes() const { return s_ ? s_->global_changes : 0; }
+std::uint32_t BackgroundModel::gain_rescales() const { return s_ ? s_->gain_rescales : 0; }
 std::uint32_t BackgroundModel::foreground_px() const { return s_ ? s_->fg_px : 0; }
 
 }  // namespace hc::fw

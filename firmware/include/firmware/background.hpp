@@ -15,7 +15,8 @@ struct BackgroundParams {
   int k_sigma_q4 = 48;           // threshold = k * spread, k in 1/16 (48 = 3.0)
   int learn_step = 8;            // grey levels per frame the running median moves at the start of learning
   int global_change_pct = 70;    // this share of pixels foreground at once = a global change (gain step)
-  int global_change_frames = 3;  // ... for this many frames in a row: relearn (0 = never)
+  int global_change_frames = 3;  // ... for this many frames in a row: a gain step is followed by
+                                 // scaling the model; any other global change relearns (0 = never)
 };
 
 // Contract (implemented by the vision issue): init() once; apply() classifies each pixel of
@@ -39,10 +40,13 @@ class BackgroundModel {
   ImageView<const std::uint8_t> background() const;
   void relearn();
   bool learning() const;
-  std::uint32_t global_changes() const;  // relearns triggered by a global change since init
+  std::uint32_t global_changes() const;  // global changes (most pixels foreground for a few frames) since init
+  std::uint32_t gain_rescales() const;   // of them, gain steps followed by scaling the model; the rest relearn
   std::uint32_t foreground_px() const;   // foreground pixels of the last apply()
 
  private:
+  bool rescale_gain(ImageView<const std::uint8_t> frame);
+
   struct State;
   std::unique_ptr<State> s_;  // storage sized and allocated once in init()
 };

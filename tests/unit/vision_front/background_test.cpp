@@ -118,6 +118,36 @@ TEST(FrontBackground, FollowsSlowDriftAndRecoversFromGainStep) {
   EXPECT_GT(count_fg(mask, 10, 10, 26, 26), 16 * 16 * 9 / 10);
 }
 
+TEST(FrontBackground, CameraGainStepIsFollowedWithinFramesWithoutRelearning) {
+  Scene sc;
+  BackgroundModel bm;
+  BackgroundParams p;
+  ASSERT_TRUE(bm.init(kW, kH, 3, p));
+  Img<std::uint8_t> mask(kW, kH);
+  for (int i = 0; i < p.learn_frames; ++i) bm.apply(sc.frame(0).cview(), mask.view());
+  ASSERT_FALSE(bm.learning());
+  // Exposure x1.5 (per channel x1.5, x1.4, x1.6), a person-sized object present throughout.
+  const int gain_q4[3] = {24, 22, 26};
+  auto gained = [&](int sx, int sy) {
+    Img<std::uint8_t> f = sc.frame(0, sx, sy);
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        for (int c = 0; c < 3; ++c) f.at(x, y, c) = static_cast<std::uint8_t>(std::min(255, f.at(x, y, c) * gain_q4[c] / 16));
+    return f;
+  };
+  int frames_to_recover = -1;
+  for (int i = 0; i < 10; ++i) {
+    bm.apply(gained(10, 10).cview(), mask.view());
+    EXPECT_FALSE(bm.learning()) << "frame " << i << ": a gain step must not blind the counter for a relearn";
+    if (frames_to_recover < 0 && count_fg(mask) - count_fg(mask, 10, 10, 26, 26) < kW * kH / 50) frames_to_recover = i;
+  }
+  EXPECT_EQ(bm.gain_rescales(), 1u);
+  EXPECT_EQ(bm.global_changes(), 1u);
+  ASSERT_GE(frames_to_recover, 0);
+  EXPECT_LE(frames_to_recover, p.global_change_frames + 1);
+  EXPECT_GT(count_fg(mask, 10, 10, 26, 26), 16 * 16 * 9 / 10) << "the object is still foreground";
+}
+
 TEST(FrontBackground, RelearnAndGrey) {
   Scene sc;
   BackgroundModel bm;
