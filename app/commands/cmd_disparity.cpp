@@ -8,6 +8,7 @@
 #include "commands/commands.hpp"
 #include "config/config.hpp"
 #include "firmware/stereo.hpp"
+#include "firmware/subpixel.hpp"
 #include "imageio/image_io.hpp"
 #include "pipeline_config.hpp"
 
@@ -104,6 +105,7 @@ int cmd_disparity(int argc, char** argv) {
     vmr = {mr.data(), w, h, w, 1};
   }
   m.compute({gl.data(), w, h, w, 1}, {gr.data(), w, h, w, 1}, vml, vmr, {d.data(), w, h, w, 1});
+  fw::refine_subpixel({gl.data(), w, h, w, 1}, {gr.data(), w, h, w, 1}, {d.data(), w, h, w, 1}, pc.subpixel);
   if (!drivers::write_pgm16(args.get("--out"), w, h, d.data(), static_cast<std::size_t>(w), err)) {
     std::fprintf(stderr, "headcount disparity: %s\n", err.c_str());
     return 1;

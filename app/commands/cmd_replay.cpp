@@ -9,14 +9,17 @@
 #include "commands/commands.hpp"
 #include "commands/replay_run.hpp"
 #include "config/config.hpp"
+#include "imageio/image_io.hpp"
 #include "linux/linux_clock.hpp"
 #include "replay/replay_camera.hpp"
+#include "replay/replay_writer.hpp"
 
 namespace hc::app {
 
 static const char kReplayHelp[] =
     "usage: headcount replay DIR [--config FILE] [--set key=value ...] --tracks OUT.csv --counts OUT.json\n"
     "                            [--events OUT.csv] [--board DIR] [--no-site] [--verbose]\n"
+    "                            [--dump DIR]\n"
     "       headcount replay DIR --bench [--config FILE] [--set key=value ...]\n"
     "\n"
     "Runs the whole pipeline (background, shadow, subtraction stereo, labeling, EKF tracking,\n"
@@ -29,6 +32,8 @@ static const char kReplayHelp[] =
     "  --counts OUT.json {\"frames\":N,\"lines\":[{\"name\",\"in\",\"out\"}],\"zones\":[{\"name\",\"occupancy_max\"}]}\n"
     "  --events OUT.csv  crossings: frame,id,line,direction (the format of truth/events.csv)\n"
     "  --verbose         one line per frame on stderr: foreground, regions, candidates, tracks\n"
+    "  --dump DIR        write DIR/disparity/NNNNNN.pgm (16-bit, disparity x 16) for every frame and\n"
+    "                    DIR/background_disparity.pgm (the learned background's, last matched)\n"
     "  --bench           load every frame into memory first, run the pipeline with no I/O and print\n"
     "                    per-stage times; the last line is ms_per_frame=<mean over frames after the\n"
     "                    background has learned>. Frames are played again until 200 are timed.\n"
@@ -133,7 +138,7 @@ int cmd_replay(int argc, char** argv) {
   Args args(argc, argv, 1,
             {{"--config", true, false}, {"--set", true, true}, {"--tracks", true, false}, {"--counts", true, false},
              {"--events", true, false}, {"--bench", false, false}, {"--board", true, false},
-             {"--no-site", false, false}, {"--verbose", false, false}});
+             {"--no-site", false, false}, {"--verbose", false, false}, {"--dump", true, false}});
   if (args.help()) {
     std::fputs(kReplayHelp, stdout);
     return 0;
@@ -168,9 +173,26 @@ int cmd_replay(int argc, char** argv) {
   fw::PipelineConfig pcfg;
   std::string err;
   const bool verbose = args.has("--verbose");
+  const std::string dump = args.get("--dump");
+  if (std::string e; !dump.empty() && !drivers::make_directories(dump + "/disparity", e)) {
+    std::fprintf(stderr, "headcount replay: %s\n", e.c_str());
+    return 1;
+  }
   const long frames = run_replay(
       o,
       [&](std::uint32_t frame, const fw::PipelineOutput& out, const fw::Pipeline& pipe) {
+        if (!dump.empty()) {
+          char name[32];
+          std::snprintf(name, sizeof name, "/disparity/%06u.pgm", frame);
+          std::string e;
+          const fw::ImageView<const std::uint16_t> d = pipe.disparity_q4(), b = pipe.background_disparity_q4();
+          bool ok = drivers::write_pgm16(dump + name, d.width, d.height, d.data, d.stride, e);
+          if (ok && b.valid()) ok = drivers::write_pgm16(dump + "/background_disparity.pgm", b.width, b.height, b.data, b.stride, e);
+          if (!ok) {
+            std::fprintf(stderr, "headcount replay: %s\n", e.c_str());
+            return false;
+          }
+        }
         if (verbose) {
           const fw::PipelineDiagnostics d = pipe.diagnostics();
           std::fprintf(stderr, "frame %u: fg %u px, regions %d, person-sized %d, tracks %d (confirmed %d)\n", frame,

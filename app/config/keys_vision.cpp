@@ -1,4 +1,5 @@
 // app/config/keys_vision.cpp — configuration keys for background, shadow, stereo.
+#include <cmath>
 #include "config/keys.hpp"
 #include "pipeline_config.hpp"
 
@@ -39,6 +40,14 @@ static const KeyDesc kVisionKeys[] = {
      "best window cost must beat the best non-adjacent disparity by this margin, percent"},
     {"vision.stereo.lr_tolerance_px", KeyType::integer, "2", 0, 256, nullptr,
      "left-right check: right-to-left disparity may differ by this much, pixels"},
+    {"vision.stereo.subpixel_sad", KeyType::boolean, "true", 0, 0, nullptr,
+     "sub-pixel disparity from an equiangular fit of 5x5 SAD costs around the census winner (census costs alone lock to whole pixels)"},
+    {"vision.bg_depth.enabled", KeyType::boolean, "true", 0, 0, nullptr,
+     "drop foreground disparities not in front of the background surface (shadows, reflections); the background is matched once when learning ends"},
+    {"vision.bg_depth.margin_px", KeyType::real, "0.0625", 0, 16, nullptr,
+     "a foreground pixel must be at least this much nearer (larger disparity) than the background there, px"},
+    {"vision.bg_depth.margin_pct", KeyType::integer, "0", 0, 100, nullptr,
+     "... and at least this share of the background's disparity, %"},
 };
 
 std::span<const KeyDesc> vision_keys() { return kVisionKeys; }
@@ -77,6 +86,10 @@ bool apply_vision_keys(const Config& cfg, fw::PipelineConfig& out, std::string& 
   st.block_radius = static_cast<int>(cfg.get_int("vision.stereo.block_radius"));
   st.uniqueness_pct = static_cast<int>(cfg.get_int("vision.stereo.uniqueness_pct"));
   st.lr_tolerance_px = static_cast<int>(cfg.get_int("vision.stereo.lr_tolerance_px"));
+  out.subpixel.enabled = cfg.get_bool("vision.stereo.subpixel_sad");
+  out.bg_depth.enabled = cfg.get_bool("vision.bg_depth.enabled");
+  out.bg_depth.margin_q4 = static_cast<int>(std::lround(cfg.get_real("vision.bg_depth.margin_px") * 16));
+  out.bg_depth.margin_pct = static_cast<int>(cfg.get_int("vision.bg_depth.margin_pct"));
   return true;
 }
 

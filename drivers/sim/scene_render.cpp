@@ -109,62 +109,86 @@ void Scene::draw_person(View& v, int slot, hal::ImageBuffer& out, bool is_left, 
   if (x0 > x1 || y0 > y1) return;
   const std::uint32_t bpp = hal::bytes_per_pixel(out.format);
   const double* o = v.origin;
+  // Nearest body part along ray d: its distance (or < 0 for none) and its linear colour.
+  const auto hit_person = [&](const double d[3], double limit, double lin[3]) -> double {
+    double best = 1e30;
+    int bk = -1;
+    for (int k = 0; k < np; ++k) {
+      const Part& pt = parts[k];
+      const double q[3] = {o[0] - pt.c[0], o[1] - pt.c[1], (o[2] - pt.c[2]) * pt.k};
+      const double dz = d[2] * pt.k;
+      const double A = d[0] * d[0] + d[1] * d[1] + dz * dz;
+      const double B = q[0] * d[0] + q[1] * d[1] + q[2] * dz;
+      const double C = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] - pt.a * pt.a;
+      const double disc = B * B - A * C;
+      if (disc <= 0) continue;
+      const double t = (-B - std::sqrt(disc)) / A;
+      if (t > 1 && t < best) {
+        best = t;
+        bk = k;
+      }
+    }
+    if (bk < 0 || best >= limit) return -1;
+    const Part& pt = parts[bk];
+    const double hit[3] = {o[0] + best * d[0], o[1] + best * d[1], o[2] + best * d[2]};
+    double nrm[3] = {hit[0] - pt.c[0], hit[1] - pt.c[1], (hit[2] - pt.c[2]) * pt.k * pt.k};
+    const double nl = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]) + 1e-9;
+    double cosi = (nrm[0] * sun_[0] + nrm[1] * sun_[1] + nrm[2] * sun_[2]) / nl;
+    if (cosi < 0) cosi = 0;
+    const std::uint8_t* base;
+    static constexpr std::uint8_t kSkin[3] = {205, 160, 130};
+    if (pt.kind == 0)
+      base = hit[2] > pt.c[2] - 0.2 * pt.a || nrm[0] * p.hx + nrm[1] * p.hy < 0 ? p.hair : kSkin;
+    else
+      base = pt.kind == 1 ? p.shirt : p.trousers;
+    // Fabric texture: bands 45 mm high and 40 mm patches around the body, so stereo can match.
+    const int band = static_cast<int>(std::floor(hit[2] / 45.0));
+    const int patch = static_cast<int>(std::floor((hit[0] - pt.c[0] + hit[1] - pt.c[1]) / 40.0));
+    const std::uint32_t hsh = static_cast<std::uint32_t>(band) * 73856093u ^ static_cast<std::uint32_t>(patch) * 19349663u ^
+                              static_cast<std::uint32_t>(p.id) * 83492791u;
+    const double tex = 0.85 + 0.3 * static_cast<double>((hsh >> 7) & 0xFF) / 255.0;
+    for (int c = 0; c < 3; ++c) lin[c] = base[c] * tex * (amb_[c] + sunc_[c] * cosi);
+    return best;
+  };
   for (int y = y0; y <= y1; ++y) {
     std::uint8_t* row = out.data + static_cast<std::size_t>(y) * out.stride_bytes;
     for (int x = x0; x <= x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x);
       const double d[3] = {dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]};
-      double best = 1e30;
-      int bk = -1;
-      for (int k = 0; k < np; ++k) {
-        const Part& pt = parts[k];
-        const double q[3] = {o[0] - pt.c[0], o[1] - pt.c[1], (o[2] - pt.c[2]) * pt.k};
-        const double dz = d[2] * pt.k;
-        const double A = d[0] * d[0] + d[1] * d[1] + dz * dz;
-        const double B = q[0] * d[0] + q[1] * d[1] + q[2] * dz;
-        const double C = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] - pt.a * pt.a;
-        const double disc = B * B - A * C;
-        if (disc <= 0) continue;
-        const double t = (-B - std::sqrt(disc)) / A;
-        if (t > 1 && t < best) {
-          best = t;
-          bk = k;
+      const double limit = std::fmin(static_cast<double>(v.depth[i]), static_cast<double>(v.pdepth[i]));
+      // The pixel integrates 2x2 sub-pixel rays: at the silhouette it mixes person and what is
+      // behind (already in `out`). Truth (depth, owner) follows the pixel centre's ray.
+      double sum[3] = {0, 0, 0};
+      int hits = 0;
+      for (const double oy : {-0.25, 0.25})
+        for (const double ox : {-0.25, 0.25}) {
+          double ds[3], lin[3];
+          for (int k = 0; k < 3; ++k) ds[k] = d[k] + (ox * ax_[k] + oy * ay_[k]) / info_.focal_px;
+          if (hit_person(ds, limit, lin) < 0) continue;
+          ++hits;
+          for (int c = 0; c < 3; ++c) sum[c] += lin[c];
+        }
+      double centre_lin[3];
+      const double best = hit_person(d, limit, centre_lin);
+      if (hits == 0 && best < 0) continue;
+      std::uint8_t* px = row + static_cast<std::size_t>(x) * bpp;
+      if (hits > 0) {
+        int rgb[3];
+        for (int c = 0; c < 3; ++c) {
+          const double lin = sum[c] / hits;
+          const int vq = static_cast<int>(lin + 0.5);
+          rgb[c] = static_cast<int>((static_cast<std::uint32_t>(vq > 255 ? 255 : vq) * gain_q8) >> 8) +
+                   noise_[(3 * i + static_cast<std::size_t>(c) + v.noise_offset) & 0xFFFF];
+        }
+        const int behind_w = 4 - hits;  // sub-samples that see past the person
+        if (bpp == 3) {
+          for (int c = 0; c < 3; ++c) px[c] = clamp8((rgb[c] * hits + px[c] * behind_w + 2) / 4);
+        } else {
+          const int g = (77 * rgb[0] + 150 * rgb[1] + 29 * rgb[2] + 128) >> 8;
+          px[0] = clamp8((g * hits + px[0] * behind_w + 2) / 4);
         }
       }
-      if (bk < 0 || best >= v.depth[i] || best >= v.pdepth[i]) continue;
-      const Part& pt = parts[bk];
-      const double hit[3] = {o[0] + best * d[0], o[1] + best * d[1], o[2] + best * d[2]};
-      double nrm[3] = {hit[0] - pt.c[0], hit[1] - pt.c[1], (hit[2] - pt.c[2]) * pt.k * pt.k};
-      const double nl = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]) + 1e-9;
-      double cosi = (nrm[0] * sun_[0] + nrm[1] * sun_[1] + nrm[2] * sun_[2]) / nl;
-      if (cosi < 0) cosi = 0;
-      const std::uint8_t* base;
-      static constexpr std::uint8_t kSkin[3] = {205, 160, 130};
-      if (pt.kind == 0)
-        base = hit[2] > pt.c[2] - 0.2 * pt.a || nrm[0] * p.hx + nrm[1] * p.hy < 0 ? p.hair : kSkin;
-      else
-        base = pt.kind == 1 ? p.shirt : p.trousers;
-      // Fabric texture: bands 45 mm high and 40 mm patches around the body, so stereo can match.
-      const int band = static_cast<int>(std::floor(hit[2] / 45.0));
-      const int patch = static_cast<int>(std::floor((hit[0] - pt.c[0] + hit[1] - pt.c[1]) / 40.0));
-      const std::uint32_t hsh = static_cast<std::uint32_t>(band) * 73856093u ^ static_cast<std::uint32_t>(patch) * 19349663u ^
-                                static_cast<std::uint32_t>(p.id) * 83492791u;
-      const double tex = 0.85 + 0.3 * static_cast<double>((hsh >> 7) & 0xFF) / 255.0;
-      int rgb[3];
-      for (int c = 0; c < 3; ++c) {
-        const double lin = base[c] * tex * (amb_[c] + sunc_[c] * cosi);
-        const int vq = static_cast<int>(lin + 0.5);
-        rgb[c] = static_cast<int>((static_cast<std::uint32_t>(vq > 255 ? 255 : vq) * gain_q8) >> 8) +
-                 noise_[(3 * i + static_cast<std::size_t>(c) + v.noise_offset) & 0xFFFF];
-      }
-      std::uint8_t* px = row + static_cast<std::size_t>(x) * bpp;
-      if (bpp == 3) {
-        px[0] = clamp8(rgb[0]);
-        px[1] = clamp8(rgb[1]);
-        px[2] = clamp8(rgb[2]);
-      } else {
-        px[0] = clamp8((77 * rgb[0] + 150 * rgb[1] + 29 * rgb[2] + 128) >> 8);
-      }
+      if (best < 0) continue;
       v.pdepth[i] = static_cast<std::uint16_t>(best > 65534 ? 65534 : std::lround(best));
       v.owner[i] = static_cast<std::uint8_t>(slot + 1);
     }

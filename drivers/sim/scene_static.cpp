@@ -224,36 +224,63 @@ void Scene::build_view(View& v, double origin_x_cam) {
   v.pdepth = std::make_unique<std::uint16_t[]>(n);
   v.owner = std::make_unique<std::uint8_t[]>(n);
   for (int k = 0; k < 3; ++k) v.origin[k] = cam_[k] + origin_x_cam * ax_[k];
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d[3] = {dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]};
-    const Hit hit = trace(v.origin, d);
+  // Colour of the surface a ray meets, lit and in full shadow (linear, 0..255 scale).
+  const auto shade = [&](const double d[3], const Hit& hit, double lit[3], double shad[3], double p[3]) {
+    for (int k = 0; k < 3; ++k) p[k] = v.origin[k] + hit.t * d[k];
     if (hit.kind == kNone) {  // nothing: the bright skylight
-      for (int c = 0; c < 3; ++c) v.lit[3 * i + c] = v.shad[3 * i + c] = 245;
-      v.surf[i] = kNone;
-      v.depth[i] = 0xFFFF;
-      continue;
+      for (int c = 0; c < 3; ++c) lit[c] = shad[c] = 245;
+      return;
     }
-    const double p[3] = {v.origin[0] + hit.t * d[0], v.origin[1] + hit.t * d[1], v.origin[2] + hit.t * d[2]};
     // Pixel footprint: where the neighbouring rays (u+1, v) and (u, v+1) meet the same plane.
     double ex = 0, ey = 0;
     const double np = hit.n[0] * (p[0] - v.origin[0]) + hit.n[1] * (p[1] - v.origin[1]) + hit.n[2] * (p[2] - v.origin[2]);
     for (const double* step : {ax_, ay_}) {
       double d2[3];
-      for (int k = 0; k < 3; ++k) d2[k] = d[k] + step[k] / info_.focal_px;
+      for (int k = 0; k < 3; ++k) d2[k] = d[k] + 0.5 * step[k] / info_.focal_px;  // half: 2x2 sub-samples
       const double nd = hit.n[0] * d2[0] + hit.n[1] * d2[1] + hit.n[2] * d2[2];
       if (std::fabs(nd) < 1e-12) continue;
       const double t2 = np / nd;
-      ex += std::fabs(v.origin[0] + t2 * d2[0] - p[0]);
-      ey += std::fabs(v.origin[1] + t2 * d2[1] - p[1]);
+      ex += 2 * std::fabs(v.origin[0] + t2 * d2[0] - p[0]);
+      ey += 2 * std::fabs(v.origin[1] + t2 * d2[1] - p[1]);
     }
     double a[3];
-    albedo(hit.material, p, std::fmin(ex, 2000.0), std::fmin(ey, 2000.0), a);
+    albedo(hit.material, p, std::fmin(0.5 * ex, 2000.0), std::fmin(0.5 * ey, 2000.0), a);
     double cosi = hit.n[0] * sun_[0] + hit.n[1] * sun_[1] + hit.n[2] * sun_[2];
     if (cosi < 0) cosi = 0;
     for (int c = 0; c < 3; ++c) {
-      v.lit[3 * i + c] = q8(a[c] * (amb_[c] + sunc_[c] * cosi));
-      v.shad[3 * i + c] = q8(a[c] * (amb_[c] + sunc_[c] * cosi * (1.0 - sc_.shadow_strength)));
+      lit[c] = 255.0 * a[c] * (amb_[c] + sunc_[c] * cosi);
+      shad[c] = 255.0 * a[c] * (amb_[c] + sunc_[c] * cosi * (1.0 - sc_.shadow_strength));
+    }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d[3] = {dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]};
+    const Hit hit = trace(v.origin, d);
+    // A sensor pixel integrates light over its area: the colour is the mean of 2x2 sub-pixel rays
+    // (point samples would alias fine texture and make sub-pixel disparity unobservable). Depth,
+    // surface and world position (truth) come from the pixel centre's ray.
+    double lit[3] = {0, 0, 0}, shad[3] = {0, 0, 0};
+    for (const double oy : {-0.25, 0.25})
+      for (const double ox : {-0.25, 0.25}) {
+        double ds[3];
+        for (int k = 0; k < 3; ++k) ds[k] = d[k] + (ox * ax_[k] + oy * ay_[k]) / info_.focal_px;
+        double l[3], sh[3], ps[3];
+        shade(ds, trace(v.origin, ds), l, sh, ps);
+        for (int c = 0; c < 3; ++c) {
+          lit[c] += 0.25 * l[c];
+          shad[c] += 0.25 * sh[c];
+        }
+      }
+    double p[3];
+    for (int k = 0; k < 3; ++k) p[k] = v.origin[k] + hit.t * d[k];
+    for (int c = 0; c < 3; ++c) {
+      v.lit[3 * i + c] = q8(lit[c] / 255.0);
+      v.shad[3 * i + c] = q8(shad[c] / 255.0);
       v.wpos[3 * i + c] = static_cast<std::int32_t>(std::lround(p[c]));
+    }
+    if (hit.kind == kNone) {
+      v.surf[i] = kNone;
+      v.depth[i] = 0xFFFF;
+      continue;
     }
     v.surf[i] = hit.kind;
     v.depth[i] = static_cast<std::uint16_t>(hit.t > 65534 ? 65534 : std::lround(hit.t));

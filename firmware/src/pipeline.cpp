@@ -18,7 +18,9 @@ class PipelineImpl {
   Tracker tracker;
   Counter counter;
   StaticImage<std::uint8_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> gray_left, gray_right, mask_left, mask_right;
-  StaticImage<std::uint16_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> disparity_q4;
+  StaticImage<std::uint16_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> disparity_q4, bg_disparity_q4;
+  bool bg_disparity_valid = false;   // matched since learning last ended
+  std::uint32_t bg_depth_dropped = 0;
   Region regions[hc::cap::kMaxRegions];
   Measurement meas[hc::cap::kMaxMeasurements];
   int n_regions = 0, n_merged = 0, n_meas = 0;
@@ -50,7 +52,7 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (!p.tracker.init(cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
   if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones)) return PipelineStatus::bad_geometry;
   if (!p.gray_left.resize(w, h) || !p.gray_right.resize(w, h) || !p.mask_left.resize(w, h) ||
-      !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h))
+      !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h) || !p.bg_disparity_q4.resize(w, h))
     return PipelineStatus::too_large;
   impl_ = std::move(impl);
   return PipelineStatus::ok;
@@ -88,11 +90,23 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     p.shadow_right.apply(in.right, p.bg_right.background(), p.mask_right.view());
   }
   const std::uint64_t t2 = now();
+  if (out.background_learning) p.bg_disparity_valid = false;
+  if (vision && p.cfg.bg_depth.enabled && !p.bg_disparity_valid) {
+    // Learning has just ended: match the learned backgrounds full-frame once (a slow frame, rare).
+    to_gray(p.bg_left.background(), p.gray_left.view());
+    to_gray(p.bg_right.background(), p.gray_right.view());
+    p.stereo.compute(p.gray_left.view(), p.gray_right.view(), {}, {}, p.bg_disparity_q4.view());
+    refine_subpixel(p.gray_left.view(), p.gray_right.view(), p.bg_disparity_q4.view(), p.cfg.subpixel);
+    p.bg_disparity_valid = true;
+  }
   if (vision) {
     to_gray(in.left, p.gray_left.view());
     to_gray(in.right, p.gray_right.view());
     p.stereo.compute(p.gray_left.view(), p.gray_right.view(), p.mask_left.view(), p.mask_right.view(),
                      p.disparity_q4.view());
+    refine_subpixel(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(), p.cfg.subpixel);
+    if (p.cfg.bg_depth.enabled)
+      p.bg_depth_dropped = drop_background_depth(p.disparity_q4.view(), p.bg_disparity_q4.view(), p.cfg.bg_depth);
   }
   const std::uint64_t t3 = now();
   if (vision) {
@@ -161,6 +175,10 @@ void Pipeline::reset_tracks() {
 
 const PipelineConfig& Pipeline::config() const { return impl_->cfg; }
 ImageView<const std::uint16_t> Pipeline::disparity_q4() const { return impl_->disparity_q4.view(); }
+ImageView<const std::uint16_t> Pipeline::background_disparity_q4() const {
+  if (!impl_->bg_disparity_valid) return {};
+  return impl_->bg_disparity_q4.view();
+}
 ImageView<const std::uint8_t> Pipeline::labels_left() const { return impl_->mask_left.view(); }
 int Pipeline::measurements(const Measurement** out) const {
   *out = impl_->meas;

@@ -4,12 +4,14 @@
 #include <memory>
 #include "firmware/capacity.hpp"
 #include "firmware/background.hpp"
+#include "firmware/bg_depth.hpp"
 #include "firmware/counting.hpp"
 #include "firmware/image.hpp"
 #include "firmware/labeling.hpp"
 #include "firmware/refine.hpp"
 #include "firmware/shadow.hpp"
 #include "firmware/stereo.hpp"
+#include "firmware/subpixel.hpp"
 #include "firmware/tracker.hpp"
 
 namespace hc::fw {
@@ -28,6 +30,8 @@ struct PipelineConfig {
   BackgroundParams background;
   ShadowParams shadow;
   StereoParams stereo;
+  SubpixelParams subpixel;
+  BgDepthParams bg_depth;
   LabelParams label;
   RefineParams refine;
   TrackParams track;
@@ -109,6 +113,8 @@ class Pipeline {
   const PipelineConfig& config() const;
   // Views of the last frame's intermediate images (valid until the next step()).
   ImageView<const std::uint16_t> disparity_q4() const;  // 1/16 px, 0 = none
+  // The learned background's own disparity (matched when learning last ended; empty before).
+  ImageView<const std::uint16_t> background_disparity_q4() const;
   ImageView<const std::uint8_t> labels_left() const;    // CDnet labels: 0, 50 shadow, 255 foreground
   PipelineDiagnostics diagnostics() const;
   // The last frame's person candidates (after the 3D size filter), for tools.

@@ -170,6 +170,15 @@ TEST(SimGeometry, ShadowPixelsAreDarkerWithBoundedChromaticityShift) {
       continue;
     }
     if (lab != 50) continue;
+    // A pixel at a person's silhouette integrates person and floor (2x2 sub-samples): mixed, skip.
+    const int x = static_cast<int>(i % 320), y = static_cast<int>(i / 320);
+    bool at_person = false;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx >= 0 && yy >= 0 && xx < 320 && yy < 240) at_person = at_person || scene.labels()[yy * 320 + xx] == 255;
+      }
+    if (at_person) continue;
     ++shadow_px;
     double s = 0, sb = 0, chroma[3], chroma_bg[3];
     for (int c = 0; c < 3; ++c) {

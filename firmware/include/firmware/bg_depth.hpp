@@ -1,0 +1,27 @@
+// firmware/bg_depth.hpp — depth test against the background: foreground must stand in front of it.
+#pragma once
+#include <cstdint>
+
+#include "firmware/image.hpp"
+
+namespace hc::fw {
+
+// Why: a cast shadow, a reflection or a lighting change lies ON a background surface, so its
+// disparity is the background's there; a person stands in front of the floor, so every pixel of
+// them has a larger disparity than the surface behind it (the ray meets the person first). The
+// background's own disparity is matched once, full-frame, on the learned background images, each
+// time learning ends. Per frame, a foreground disparity that is not clearly larger than the
+// background's at that pixel is dropped: shadows that Eq. (1) missed (soft edges, strong sun, low
+// light) and mismatches "behind the wall" both go, and shadows no longer join people in labeling.
+struct BgDepthParams {
+  bool enabled = true;
+  int margin_q4 = 1;     // keep a pixel only when d > d_background + margin (1/16 px) ...
+  int margin_pct = 0;    // ... and the margin is at least this share of d_background (0 = none)
+};
+
+// disparity_q4 is edited in place; background_q4 == 0 (no background disparity there: no texture,
+// occluded) keeps the pixel. Returns the number of pixels dropped. No allocation.
+std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, ImageView<const std::uint16_t> background_q4,
+                                    const BgDepthParams& p);
+
+}  // namespace hc::fw

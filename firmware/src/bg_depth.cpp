@@ -1,0 +1,28 @@
+// firmware/src/bg_depth.cpp — drops foreground disparities that are not in front of the background surface.
+#include "firmware/bg_depth.hpp"
+
+namespace hc::fw {
+
+std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, ImageView<const std::uint16_t> background_q4,
+                                    const BgDepthParams& p) {
+  if (!p.enabled || !disparity_q4.valid() || !background_q4.valid() || background_q4.width != disparity_q4.width ||
+      background_q4.height != disparity_q4.height)
+    return 0;
+  std::uint32_t dropped = 0;
+  for (int y = 0; y < disparity_q4.height; ++y) {
+    std::uint16_t* d = disparity_q4.row(y);
+    const std::uint16_t* b = background_q4.row(y);
+    for (int x = 0; x < disparity_q4.width; ++x) {
+      if (d[x] == 0 || b[x] == 0) continue;
+      const std::int32_t pct = b[x] * p.margin_pct / 100;
+      const std::int32_t margin = pct > p.margin_q4 ? pct : p.margin_q4;
+      if (static_cast<std::int32_t>(d[x]) <= b[x] + margin) {
+        d[x] = 0;
+        ++dropped;
+      }
+    }
+  }
+  return dropped;
+}
+
+}  // namespace hc::fw

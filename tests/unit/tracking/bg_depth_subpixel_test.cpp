@@ -1,0 +1,80 @@
+// tests/unit/tracking/bg_depth_subpixel_test.cpp — SAD sub-pixel fit and the background depth test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "firmware/bg_depth.hpp"
+#include "firmware/subpixel.hpp"
+
+namespace hc::fw {
+namespace {
+
+constexpr int kW = 96, kH = 40;
+
+double texture(double x, double y) {
+  return 128 + 50 * std::sin(0.71 * x + 0.3 * y) + 30 * std::sin(0.23 * x - 0.5 * y + 1.0) + 20 * std::cos(1.3 * x + 0.11 * y);
+}
+
+TEST(Subpixel, SadFitRecoversTheFractionACensusWinnerRounds) {
+  for (const double d : {3.3, 3.7, 6.45}) {
+    std::vector<std::uint8_t> l(kW * kH), r(kW * kH);
+    std::vector<std::uint16_t> disp(kW * kH, 0);
+    const int winner_q4 = static_cast<int>(std::lround(d)) * 16;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        l[y * kW + x] = static_cast<std::uint8_t>(std::lround(texture(x, y)));
+        r[y * kW + x] = static_cast<std::uint8_t>(std::lround(texture(x + d, y)));
+        if (x >= 20 && x < 80 && y >= 5 && y < 35) disp[y * kW + x] = static_cast<std::uint16_t>(winner_q4);
+      }
+    refine_subpixel({l.data(), kW, kH, kW, 1}, {r.data(), kW, kH, kW, 1}, {disp.data(), kW, kH, kW, 1}, SubpixelParams{});
+    double sum_err = 0;
+    int n = 0, near = 0;
+    for (int y = 5; y < 35; ++y)
+      for (int x = 20; x < 80; ++x) {
+        const double got = disp[y * kW + x] / 16.0;
+        sum_err += got - d;
+        near += std::fabs(got - d) <= 0.125;
+        ++n;
+      }
+    EXPECT_LT(std::fabs(sum_err / n), 0.06) << "mean bias at d = " << d;
+    EXPECT_GT(near, n * 8 / 10) << "share within 1/8 px at d = " << d;
+    EXPECT_GT(std::fabs(winner_q4 / 16.0 - d), 0.25) << "the start must be off";
+  }
+}
+
+TEST(Subpixel, DisabledLeavesTheImageAlone) {
+  std::vector<std::uint8_t> l(kW * kH, 7), r(kW * kH, 9);
+  std::vector<std::uint16_t> disp(kW * kH, 48);
+  SubpixelParams p;
+  p.enabled = false;
+  refine_subpixel({l.data(), kW, kH, kW, 1}, {r.data(), kW, kH, kW, 1}, {disp.data(), kW, kH, kW, 1}, p);
+  for (auto v : disp) ASSERT_EQ(v, 48);
+}
+
+TEST(BgDepth, DropsWhatLiesOnOrBehindTheBackgroundKeepsWhatStandsInFront) {
+  // Background: a floor at 3.0 px; unknown (0) in the right third.
+  std::vector<std::uint16_t> bg(kW * kH, 48), d(kW * kH, 0);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 64; x < kW; ++x) bg[y * kW + x] = 0;
+  d[5 * kW + 10] = 48;   // a shadow on the floor: same disparity
+  d[5 * kW + 11] = 49;   // within the 1/16 px margin
+  d[5 * kW + 12] = 56;   // a person 0.5 px in front
+  d[5 * kW + 13] = 30;   // "behind the floor": a mismatch
+  d[5 * kW + 70] = 40;   // no background disparity there: kept
+  BgDepthParams p;
+  EXPECT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p), 3u);
+  EXPECT_EQ(d[5 * kW + 10], 0);
+  EXPECT_EQ(d[5 * kW + 11], 0);
+  EXPECT_EQ(d[5 * kW + 12], 56);
+  EXPECT_EQ(d[5 * kW + 13], 0);
+  EXPECT_EQ(d[5 * kW + 70], 40);
+  // The relative margin: 20 % of 3 px = 0.6 px drops the person too.
+  d[5 * kW + 12] = 56;
+  p.margin_pct = 20;
+  drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p);
+  EXPECT_EQ(d[5 * kW + 12], 0);
+}
+
+}  // namespace
+}  // namespace hc::fw
