@@ -28,7 +28,7 @@ static const KeyDesc kTrackingKeys[] = {
     {"vision.label.min_region_px", KeyType::integer, "40", 1, 100000, nullptr,
      "person candidates (fragments merged) with fewer disparity pixels are noise, pixels"},
     {"vision.label.merge_mm", KeyType::integer, "500", 0, 5000, nullptr,
-     "fragments closer than this in x and in z, in overlapping image columns, are one person, mm (0 = off)"},
+     "fragments closer than this horizontally (across the floor plane of the first count line), in overlapping image columns, are one person, mm (0 = off)"},
     {"vision.label.min_height_mm", KeyType::integer, "600", 0, 5000, nullptr,
      "smallest height of a person region (image box at its depth, foreshortened by the tilt: a 1 m child ~850), mm"},
     {"vision.label.max_height_mm", KeyType::integer, "2300", 0, 10000, nullptr,
@@ -37,6 +37,10 @@ static const KeyDesc kTrackingKeys[] = {
      "smallest 3D width of a person region (a small far person's visible width is ~230), mm"},
     {"vision.label.max_width_mm", KeyType::integer, "1500", 0, 10000, nullptr,
      "largest 3D width of a region still taken as a person (a group side by side is one region), mm"},
+    {"vision.label.split_width_mm", KeyType::integer, "850", 0, 10000, nullptr,
+     "regions wider than this are several people side by side: cut at the valleys of the column profile, mm (0 = never)"},
+    {"vision.label.person_width_mm", KeyType::integer, "550", 100, 2000, nullptr,
+     "width one piece of a split region stands for, mm"},
     // Region disparity refinement (firmware/refine.hpp).
     {"vision.refine.iterations", KeyType::integer, "4", 0, 20, nullptr,
      "Gauss-Newton steps that re-estimate each region's disparity from the grey images (0 = off: the mean of its pixels)"},
@@ -129,6 +133,8 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   lp.disparity_step_q4 = static_cast<int>(std::lround(cfg.get_real("vision.label.disparity_step_px") * 16));
   lp.min_region_px = as_int(cfg, "vision.label.min_region_px");
   out.refine.iterations = as_int(cfg, "vision.refine.iterations");
+  out.split.split_width_mm = as_int(cfg, "vision.label.split_width_mm");
+  out.split.person_width_mm = as_int(cfg, "vision.label.person_width_mm");
   out.refine.max_residual = as_int(cfg, "vision.refine.max_residual");
   lp.min_fragment_px = as_int(cfg, "vision.label.min_fragment_px");
   lp.merge_mm = as_int(cfg, "vision.label.merge_mm");

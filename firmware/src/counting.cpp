@@ -92,6 +92,16 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
       for (int k = 0; k < hc::cap::kMaxLines; ++k) s.side[k] = lost_[best].side[k];
       lost_[best] = Lost{};
       ++handovers_;
+    } else {
+      // Picked up inside a band (confirmed late, just before the line): it came from the side it
+      // is on, so leaving the band on the other side counts.
+      for (int li = 0; li < n_lines_; ++li) {
+        std::int64_t s_mm = 0;
+        bool within = false;
+        line_coords(li, pos, s_mm, within);
+        if (within && s_mm != 0 && s_mm > -geo_[li].hysteresis_mm && s_mm < geo_[li].hysteresis_mm)
+          s.side[li] = s_mm > 0 ? 1 : -1;
+      }
     }
   }
   s.seen = true;

@@ -216,10 +216,14 @@ int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regio
       for (int j = i + 1; j < n_regions; ++j) {
         Region& a = regions[i];
         const Region& b = regions[j];
-        if (b.max_u + 1 < a.min_u || a.max_u + 1 < b.min_u) continue;  // columns do not overlap
+        if (b.max_u < a.min_u || a.max_u < b.min_u) continue;  // columns do not overlap (pieces of a split touch)
         std::int32_t xj, yj, zj;
         if (!measure_point_q8(g, b.cog_u_q4, b.cog_v_q4, b.disparity_q8, xj, yj, zj)) continue;
-        if (std::abs(xi - xj) > p.merge_mm || std::abs(zi - zj) > p.merge_mm) continue;
+        // Separation along up and across it (integer mm; |up| = 4096).
+        const std::int64_t dx = xi - xj, dy = yi - yj, dz = zi - zj;
+        const std::int64_t along = (dx * p.up_q12[0] + dy * p.up_q12[1] + dz * p.up_q12[2]) / 4096;
+        const std::int64_t across2 = dx * dx + dy * dy + dz * dz - along * along;
+        if (across2 > std::int64_t{p.merge_mm} * p.merge_mm || std::abs(along) > p.merge_vertical_mm) continue;
         const std::int64_t na = a.n_px, nb = b.n_px, n = na + nb;
         a.cog_u_q4 = static_cast<std::int32_t>(div_round(a.cog_u_q4 * na + b.cog_u_q4 * nb, n));
         a.cog_v_q4 = static_cast<std::int32_t>(div_round(a.cog_v_q4 * na + b.cog_v_q4 * nb, n));

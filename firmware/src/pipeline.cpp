@@ -2,6 +2,8 @@
 // stereo, labeling and 3D measurement, EKF tracking, counting.
 #include "firmware/pipeline.hpp"
 
+#include <cmath>
+
 #include "firmware/tracker.hpp"
 
 namespace hc::fw {
@@ -29,6 +31,23 @@ class PipelineImpl {
 Pipeline::Pipeline() = default;
 Pipeline::~Pipeline() = default;
 
+namespace {
+// Configuration time (floating point): the floor plane through a count line's p0, p1 and in-side
+// point gives the world's up direction in the camera frame (pointing toward the camera's side).
+void set_up_from_floor(const CountLineDef& l, LabelParams& lp) {
+  const double a[3] = {double(l.p1.x_mm - l.p0.x_mm), double(l.p1.y_mm - l.p0.y_mm), double(l.p1.z_mm - l.p0.z_mm)};
+  const double b[3] = {double(l.in_side.x_mm - l.p0.x_mm), double(l.in_side.y_mm - l.p0.y_mm),
+                       double(l.in_side.z_mm - l.p0.z_mm)};
+  double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (len < 1e-6) return;
+  // The camera (origin) is above the floor: up points from p0 toward it.
+  const double side = -(n[0] * l.p0.x_mm + n[1] * l.p0.y_mm + n[2] * l.p0.z_mm);
+  const double sgn = side >= 0 ? 1.0 : -1.0;
+  for (int k = 0; k < 3; ++k) lp.up_q12[k] = static_cast<std::int32_t>(std::lround(sgn * 4096.0 * n[k] / len));
+}
+}  // namespace
+
 PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (cfg.width <= 0 || cfg.height <= 0 || cfg.focal_px <= 0 || cfg.baseline_mm <= 0) return PipelineStatus::bad_geometry;
   if (cfg.width > hc::cap::kMaxWidth || cfg.height > hc::cap::kMaxHeight) return PipelineStatus::too_large;
@@ -41,13 +60,14 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   p.cfg = cfg;
   p.cfg.stereo.max_disparity = cfg.max_disparity;
   p.geo = StereoGeometry::make(cfg.baseline_mm, cfg.focal_px, cfg.cx_px, cfg.cy_px);
+  if (cfg.n_lines > 0) set_up_from_floor(cfg.lines[0], p.cfg.label);
   const int w = cfg.width, h = cfg.height;
   if (!p.bg_left.init(w, h, cfg.channels, cfg.background) || !p.bg_right.init(w, h, cfg.channels, cfg.background))
     return PipelineStatus::bad_parameter;
   if (!p.shadow_left.init(w, h, cfg.channels, cfg.shadow) || !p.shadow_right.init(w, h, cfg.channels, cfg.shadow))
     return PipelineStatus::bad_parameter;
   if (!p.stereo.init(w, h, p.cfg.stereo)) return PipelineStatus::bad_parameter;
-  if (!p.labeler.init(w, h, cfg.label)) return PipelineStatus::bad_parameter;
+  if (!p.labeler.init(w, h, p.cfg.label)) return PipelineStatus::bad_parameter;
   // fps 0 = "as fast as the source delivers": the tracker's per-frame noise then assumes 30 frames/s.
   if (!p.tracker.init(cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
   if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones)) return PipelineStatus::bad_geometry;
@@ -111,6 +131,7 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
   const std::uint64_t t3 = now();
   if (vision) {
     p.n_regions = p.labeler.label(p.disparity_q4.view(), p.regions, hc::cap::kMaxRegions);
+    p.n_regions = split_wide_regions(p.geo, p.disparity_q4.view(), p.cfg.split, p.regions, p.n_regions, hc::cap::kMaxRegions);
     if (p.cfg.refine.iterations > 0)
       for (int i = 0; i < p.n_regions; ++i)
         p.regions[i].disparity_q8 = refine_disparity_q8(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(),

@@ -25,6 +25,9 @@ inline constexpr int kNameCapacity = 24;  // bytes incl. terminator; longer name
 // unchanged in between. A change out -> in with 0 <= t <= 1 counts one "in", in -> out one
 // "out". The first side a person is seen on is taken without counting. So lingering on the
 // line or turning back inside the band counts nothing; crossing and coming back counts both.
+// The counter (not the truth, which sees everyone from their first frame) adds one rule: a track
+// first seen inside the band, with no lost track nearby to inherit from, takes the side of the
+// line it is on (the sign of s), since it came from there; leaving on the other side counts.
 struct CountLineDef {
   char name[kNameCapacity] = {};
   Vec3Mm p0, p1;

@@ -12,8 +12,15 @@ struct LabelParams {
   int disparity_step_q4 = 16;      // neighbours join when their disparities differ by at most this
   int min_fragment_px = 8;         // the labeler drops regions smaller than this (noise specks)
   int min_region_px = 40;          // a person candidate (after merging fragments) has at least this many
-  int merge_mm = 500;              // fragments whose centres are this close in x and z and whose image
-                                   // columns overlap are one person (holes in the disparity split people)
+  int merge_mm = 500;              // fragments whose centres are this close horizontally (across the
+                                   // world's up direction) and whose image columns overlap are one
+                                   // person (holes in the disparity split people)
+  int merge_vertical_mm = 2000;    // ... and at most this far apart along up (head and feet of one person)
+  // The world's up direction in the camera frame, x 4096 (unit vector). Under a tilted camera the
+  // head and the legs of one person differ in z by height x sin(tilt), so fragments are compared
+  // across this direction, not in camera z. Default: camera y points down (no tilt). The pipeline
+  // sets it from the floor plane of the first count line.
+  std::int32_t up_q12[3] = {0, -4096, 0};
   // 3D size of a person (paper Sec. 3), from the region's box at its depth. The box height is the
   // person's extent in the image plane, foreshortened by the camera's tilt: a 1.0 m child seen from
   // 7.5 m up at 40 deg measures 820-880 mm, and a small far person's visible width 230-240 mm, so

@@ -10,6 +10,7 @@
 #include "firmware/labeling.hpp"
 #include "firmware/refine.hpp"
 #include "firmware/shadow.hpp"
+#include "firmware/split.hpp"
 #include "firmware/stereo.hpp"
 #include "firmware/subpixel.hpp"
 #include "firmware/tracker.hpp"
@@ -34,6 +35,7 @@ struct PipelineConfig {
   BgDepthParams bg_depth;
   LabelParams label;
   RefineParams refine;
+  SplitParams split;
   TrackParams track;
 };
 

@@ -57,6 +57,22 @@ TEST(TrackCounting, CrossingInAndOut) {
   EXPECT_EQ(t.out, 1);
 }
 
+TEST(TrackCounting, ATrackPickedUpInsideTheBandCountsWhenItLeavesOnTheOtherSide) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  // First seen 150 mm before the line on the "out" side (confirmed late), then walks in.
+  Totals t = walk(*c, 1, {4150, 3900, 3600, 3400});
+  EXPECT_EQ(t.in, 1);
+  EXPECT_EQ(t.out, 0);
+  // First seen 150 mm past the line on the "in" side, walks on in: nothing to count.
+  t = walk(*c, 2, {3850, 3600, 3400});
+  EXPECT_EQ(t.in + t.out, 0);
+  // Picked up in the band and turning back to where it came from: nothing.
+  t = walk(*c, 3, {4150, 4050, 4400, 4800});
+  EXPECT_EQ(t.in + t.out, 0);
+}
+
 TEST(TrackCounting, LingeringAndUTurnInsideTheBandCountNothing) {
   const CountLineDef l = door();
   auto c = std::make_unique<Counter>();

@@ -1,0 +1,27 @@
+// firmware/split.hpp — splits a region wider than one person into people at the valleys of its column profile.
+#pragma once
+#include <cstdint>
+
+#include "firmware/image.hpp"
+#include "firmware/labeling.hpp"
+
+namespace hc::fw {
+
+// Why: people walking side by side at about the same depth are one connected region; dropping it
+// for being too wide for a person loses all of them (the dense scenarios' main miss). A region
+// whose 3D width exceeds split_width_mm is cut into k = round(width / person_width_mm) pieces
+// (2..kMaxPieces) at the lowest points of its column profile (disparity pixels per image column,
+// lightly smoothed) near the even cuts; each piece gets its own statistics from the disparity image.
+struct SplitParams {
+  int split_width_mm = 850;   // wider than this: more than one person (0 = never split)
+  int person_width_mm = 550;  // the width one piece stands for
+  int tolerance_q4 = 16;      // pixels of the box whose disparity is this close to the region's belong to it
+};
+inline constexpr int kMaxPieces = 6;
+
+// Rewrites regions[0..n) in place and appends the extra pieces while capacity allows (a region
+// that cannot be split within capacity is left whole). Returns the new count. No allocation.
+int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
+                       Region* regions, int n, int capacity);
+
+}  // namespace hc::fw
