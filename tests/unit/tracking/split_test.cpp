@@ -1,0 +1,84 @@
+// tests/unit/tracking/split_test.cpp — a region of people side by side is cut between them, one person is not.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+#include "firmware/split.hpp"
+
+namespace hc::fw {
+namespace {
+
+constexpr int kW = 200, kH = 120;
+
+struct DispImage {
+  std::vector<std::uint16_t> px = std::vector<std::uint16_t>(kW * kH, 0);
+  // A person-shaped blob: a column band of width w with a narrower head on top.
+  void person(int u0, int w, int v0, int h, std::uint16_t d_q4) {
+    for (int y = v0; y < v0 + h; ++y) {
+      const bool head = y < v0 + h / 6;
+      for (int x = u0; x < u0 + w; ++x)
+        if (!head || (x >= u0 + w / 4 && x < u0 + w - w / 4)) px[y * kW + x] = d_q4;
+    }
+  }
+  ImageView<const std::uint16_t> view() const { return {px.data(), kW, kH, kW, 1}; }
+};
+
+Region whole(const DispImage& img) {
+  Region r;
+  r.min_u = kW;
+  r.min_v = kH;
+  r.max_u = r.max_v = -1;
+  long su = 0, sv = 0, sd = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (img.px[y * kW + x]) {
+        ++r.n_px;
+        su += x, sv += y, sd += img.px[y * kW + x];
+        r.min_u = std::min<std::int16_t>(r.min_u, x), r.max_u = std::max<std::int16_t>(r.max_u, x);
+        r.min_v = std::min<std::int16_t>(r.min_v, y), r.max_v = std::max<std::int16_t>(r.max_v, y);
+      }
+  r.cog_u_q4 = static_cast<std::int32_t>(su * 16 / r.n_px);
+  r.cog_v_q4 = static_cast<std::int32_t>(sv * 16 / r.n_px);
+  r.disparity_q8 = static_cast<std::int32_t>(sd * 16 / r.n_px);
+  return r;
+}
+
+// 8 px disparity, f = 400 px, b = 120 mm: 1 px = 15 mm at this depth; a 36 px person is 540 mm wide.
+const StereoGeometry kGeo = StereoGeometry::make(120, 400, 100, 60);
+
+TEST(Split, ThreePeopleSideBySideBecomeThreePieces) {
+  DispImage img;
+  img.person(40, 36, 20, 90, 128);
+  img.person(76, 36, 24, 86, 130);  // touching: one connected region
+  img.person(112, 36, 18, 92, 127);
+  Region regions[8] = {whole(img)};
+  const int n = split_wide_regions(kGeo, img.view(), SplitParams{}, regions, 1, 8);
+  ASSERT_EQ(n, 3);
+  std::vector<int> centres;
+  for (int i = 0; i < n; ++i) centres.push_back(regions[i].cog_u_q4 / 16);
+  std::sort(centres.begin(), centres.end());
+  EXPECT_NEAR(centres[0], 58, 4);
+  EXPECT_NEAR(centres[1], 94, 4);
+  EXPECT_NEAR(centres[2], 130, 4);
+  int total = 0;
+  for (int i = 0; i < n; ++i) total += regions[i].n_px;
+  EXPECT_EQ(total, whole(img).n_px) << "every pixel lands in exactly one piece";
+}
+
+TEST(Split, OnePersonAndAFullTableStayWhole) {
+  DispImage img;
+  img.person(60, 36, 20, 90, 128);
+  Region regions[4] = {whole(img)};
+  EXPECT_EQ(split_wide_regions(kGeo, img.view(), SplitParams{}, regions, 1, 4), 1);
+  EXPECT_EQ(regions[0].n_px, whole(img).n_px);
+  DispImage two;
+  two.person(40, 36, 20, 90, 128);
+  two.person(76, 36, 20, 90, 128);
+  Region full[1] = {whole(two)};
+  EXPECT_EQ(split_wide_regions(kGeo, two.view(), SplitParams{}, full, 1, 1), 1) << "no room for a second piece";
+  EXPECT_EQ(full[0].n_px, whole(two).n_px);
+}
+
+}  // namespace
+}  // namespace hc::fw
