@@ -81,7 +81,12 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
     for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
       const Lost& l = lost_[i];
       if (l.frame == 0 || frame_ - l.frame > kHandoverFrames) continue;
-      const std::int64_t dx = pos.x_mm - l.last.x_mm, dy = pos.y_mm - l.last.y_mm, dz = pos.z_mm - l.last.z_mm;
+      // Compare with where the lost person would be now, walking on at their last velocity (in a
+      // crowd the nearest lost track is often someone else's).
+      const std::int64_t gap = frame_ - l.frame;
+      const std::int64_t dx = pos.x_mm - (l.last.x_mm + l.vel.x_mm * gap / 16),
+                         dy = pos.y_mm - (l.last.y_mm + l.vel.y_mm * gap / 16),
+                         dz = pos.z_mm - (l.last.z_mm + l.vel.z_mm * gap / 16);
       const std::int64_t d2 = dx * dx + dy * dy + dz * dz;
       if (d2 <= best_d2) {
         best_d2 = d2;
@@ -105,6 +110,12 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
     }
   }
   s.seen = true;
+  if (s.observed > 0) {  // velocity, mm per frame x 16, smoothed over about 4 frames
+    s.vel.x_mm += ((pos.x_mm - s.last.x_mm) * 16 - s.vel.x_mm) / 4;
+    s.vel.y_mm += ((pos.y_mm - s.last.y_mm) * 16 - s.vel.y_mm) / 4;
+    s.vel.z_mm += ((pos.z_mm - s.last.z_mm) * 16 - s.vel.z_mm) / 4;
+  }
+  ++s.observed;
   s.last = pos;
   int n = 0;
   for (int li = 0; li < n_lines_; ++li) {
@@ -139,6 +150,7 @@ void Counter::end_frame() {
     }
     lost_[slot].frame = frame_;
     lost_[slot].last = s.last;
+    lost_[slot].vel = s.vel;
     for (int k = 0; k < hc::cap::kMaxLines; ++k) lost_[slot].side[k] = s.side[k];
     s = Slot{};
   }

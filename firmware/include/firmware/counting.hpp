@@ -46,7 +46,8 @@ struct ZoneDef {
 // Crossing detection, exactly the rule above, per (track slot, line). Integer per frame; the line
 // geometry is turned into fixed point once in init().
 // ID switches: when a confirmed track disappears its last position and sides are kept for
-// kHandoverFrames; a new track that appears within kHandoverMm of it inherits those sides instead of
+// kHandoverFrames; a new track that appears within kHandoverMm of where it would be by now (its last
+// position moved on at its last velocity) inherits those sides instead of
 // taking its first side fresh, so a person whose track is replaced while crossing is counted once
 // (not zero times, and not twice). The hand-over table holds kMaxTracks records; when full the
 // oldest is overwritten.
@@ -93,11 +94,13 @@ class Counter {
     std::uint32_t id = 0;  // 0 = empty
     bool seen = false;     // observed this frame
     Vec3Mm last;
+    Vec3Mm vel;                // smoothed velocity, mm per frame x 16
+    std::int32_t observed = 0;  // frames observed
     std::int8_t side[hc::cap::kMaxLines] = {};  // 0 unknown, +1 in, -1 out
   };
   struct Lost {
     std::uint32_t frame = 0;  // frame_ when lost; 0 = empty
-    Vec3Mm last;
+    Vec3Mm last, vel;
     std::int8_t side[hc::cap::kMaxLines] = {};
   };
   Geo geo_[hc::cap::kMaxLines] = {};
