@@ -124,7 +124,13 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     to_gray(in.right, p.gray_right.view());
     p.stereo.compute(p.gray_left.view(), p.gray_right.view(), p.mask_left.view(), p.mask_right.view(),
                      p.disparity_q4.view());
-    refine_subpixel(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(), p.cfg.subpixel);
+    // Per-pixel sub-pixel only where the background depth test could go either way (regions get
+    // their own disparity from refine_disparity_q8); everywhere when that test is off.
+    if (p.cfg.bg_depth.enabled)
+      refine_subpixel(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(), p.cfg.subpixel,
+                      p.bg_disparity_q4.view(), 16);
+    else
+      refine_subpixel(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(), p.cfg.subpixel);
     if (p.cfg.bg_depth.enabled)
       p.bg_depth_dropped = drop_background_depth(p.disparity_q4.view(), p.bg_disparity_q4.view(), p.cfg.bg_depth);
   }

@@ -7,14 +7,18 @@
 namespace hc::fw {
 
 void refine_subpixel(ImageView<const std::uint8_t> left, ImageView<const std::uint8_t> right,
-                     ImageView<std::uint16_t> disparity_q4, const SubpixelParams& p) {
+                     ImageView<std::uint16_t> disparity_q4, const SubpixelParams& p,
+                     ImageView<const std::uint16_t> near_q4, int band_q4) {
   if (!p.enabled || !left.valid() || !right.valid() || !disparity_q4.valid()) return;
+  const bool only_near = near_q4.valid() && near_q4.width == disparity_q4.width && near_q4.height == disparity_q4.height;
   const int r = std::clamp(p.radius, 1, 3);
   const int w = left.width, h = left.height;
   for (int y = r; y < h - r; ++y) {
     std::uint16_t* out = disparity_q4.row(y);
+    const std::uint16_t* nr = only_near ? near_q4.row(y) : nullptr;
     for (int x = r; x < w - r; ++x) {
       if (out[x] == 0) continue;
+      if (nr && (nr[x] == 0 || std::abs(static_cast<int>(out[x]) - nr[x]) > band_q4)) continue;
       const int D = (out[x] + 8) >> 4;
       if (x - r - D - 1 < 0) continue;  // the right window at D + 1 must be inside the image
       std::int32_t s[3] = {0, 0, 0};    // SAD at D - 1, D, D + 1

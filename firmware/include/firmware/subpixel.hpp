@@ -19,7 +19,10 @@ struct SubpixelParams {
 
 // Rewrites every non-zero pixel of disparity_q4 (1/16 px) in place; left/right are the 8-bit grey
 // images it was matched on. Pixels within radius + 1 of the border keep their value. No allocation.
+// With `near_q4` (same size, e.g. the background's disparity) only pixels within band_q4 of a
+// non-zero near_q4 are refined: the ones a depth comparison with it could decide either way.
 void refine_subpixel(ImageView<const std::uint8_t> left, ImageView<const std::uint8_t> right,
-                     ImageView<std::uint16_t> disparity_q4, const SubpixelParams& p);
+                     ImageView<std::uint16_t> disparity_q4, const SubpixelParams& p,
+                     ImageView<const std::uint16_t> near_q4 = {}, int band_q4 = 16);
 
 }  // namespace hc::fw

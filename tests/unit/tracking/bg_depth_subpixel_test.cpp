@@ -43,6 +43,25 @@ TEST(Subpixel, SadFitRecoversTheFractionACensusWinnerRounds) {
   }
 }
 
+TEST(Subpixel, WithANearImageOnlyPixelsCloseToItAreRefined) {
+  std::vector<std::uint8_t> l(kW * kH), r(kW * kH);
+  std::vector<std::uint16_t> disp(kW * kH, 0), near(kW * kH, 0);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      l[y * kW + x] = static_cast<std::uint8_t>(std::lround(texture(x, y)));
+      r[y * kW + x] = static_cast<std::uint8_t>(std::lround(texture(x + 3.3, y)));
+      if (x >= 20 && x < 80 && y >= 5 && y < 35) disp[y * kW + x] = 48;
+      near[y * kW + x] = x < 50 ? 50 : 90;  // within 1 px of 3.0 on the left half only
+    }
+  refine_subpixel({l.data(), kW, kH, kW, 1}, {r.data(), kW, kH, kW, 1}, {disp.data(), kW, kH, kW, 1}, SubpixelParams{},
+                  {near.data(), kW, kH, kW, 1}, 16);
+  int changed_left = 0, changed_right = 0;
+  for (int y = 5; y < 35; ++y)
+    for (int x = 20; x < 80; ++x) (x < 50 ? changed_left : changed_right) += disp[y * kW + x] != 48;
+  EXPECT_GT(changed_left, 30 * 30 * 8 / 10);
+  EXPECT_EQ(changed_right, 0);
+}
+
 TEST(Subpixel, DisabledLeavesTheImageAlone) {
   std::vector<std::uint8_t> l(kW * kH, 7), r(kW * kH, 9);
   std::vector<std::uint16_t> disp(kW * kH, 48);
