@@ -63,6 +63,8 @@ static const KeyDesc kTrackingKeys[] = {
      "measurement noise of a region's mean disparity, px"},
     {"vision.track.init_speed_sigma_mm_s", KeyType::integer, "1500", 10, 20000, nullptr,
      "velocity uncertainty of a newly seen person, mm/s"},
+    {"vision.track.colour_sigma", KeyType::integer, "16", 0, 255, nullptr,
+     "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},
     {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
      "nearest valid distance from the camera; tracks predicted closer are dropped, mm"},
 };
@@ -156,6 +158,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   tp.meas_sigma_d_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_d_px") * 16));
   tp.init_speed_sigma_mm_s = as_int(cfg, "vision.track.init_speed_sigma_mm_s");
   tp.min_z_mm = as_int(cfg, "vision.track.min_z_mm");
+  out.track.colour_sigma = as_int(cfg, "vision.track.colour_sigma");
   return true;
 }
 

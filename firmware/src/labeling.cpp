@@ -250,6 +250,10 @@ int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regio
     m.v_q4 = r.cog_v_q4;
     m.d_q8 = r.disparity_q8;
     m.n_px = r.n_px;
+    m.min_u = r.min_u;
+    m.min_v = r.min_v;
+    m.max_u = r.max_u;
+    m.max_v = r.max_v;
     m.width_mm = pixels_to_mm_q8(g, r.max_u - r.min_u + 1, r.disparity_q8);
     m.height_mm = pixels_to_mm_q8(g, r.max_v - r.min_v + 1, r.disparity_q8);
     std::int32_t tx, tz;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "firmware/region_colour.hpp"
 #include "firmware/tracker.hpp"
 
 namespace hc::fw {
@@ -144,6 +145,8 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
                                                         p.regions[i], p.cfg.refine);
     p.n_meas = measure_regions(p.geo, p.cfg.label, p.regions, p.n_regions, p.meas, hc::cap::kMaxMeasurements,
                                &out.dropped_measurements, &p.n_merged);
+    if (p.cfg.track.colour_sigma > 0)
+      for (int i = 0; i < p.n_meas; ++i) region_colour(in.left, p.disparity_q4.view(), p.meas[i]);
   }
   const std::uint64_t t4 = now();
   p.tracker.step(p.meas, p.n_meas);

@@ -1,6 +1,8 @@
 // firmware/src/tracker.cpp — track table: EKF predict, Mahalanobis gating, optimal assignment, birth and death.
 #include "firmware/tracker.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace hc::fw {
@@ -40,6 +42,20 @@ void Tracker::reset() {
   for (Track& t : tracks_) t = Track{};
 }
 
+// Colour term of the assignment cost, in the Mahalanobis cost's units (1/4096 sigma^2): the squared
+// colour distance over 3 channels in colour_sigma units, capped at 4 sigma^2 so that a lighting
+// change cannot outweigh position.
+std::int64_t Tracker::colour_cost(const Track& t, const Measurement& m) const {
+  if (p_.colour_sigma <= 0 || !t.has_colour || !m.has_colour) return 0;
+  std::int64_t d2_q8 = 0;  // (1/16 level)^2
+  for (int k = 0; k < 3; ++k) {
+    const std::int64_t d = t.rgb_q4[k] - m.rgb[k] * 16;
+    d2_q8 += d * d;
+  }
+  const std::int64_t s2_q8 = std::int64_t{p_.colour_sigma} * p_.colour_sigma * 256 * 3;
+  return std::min<std::int64_t>(4 * 4096, d2_q8 * 4096 / s2_q8);
+}
+
 void Tracker::step(const Measurement* meas, int n_meas) {
   if (n_meas > hc::cap::kMaxMeasurements) n_meas = hc::cap::kMaxMeasurements;
   if (n_meas < 0) n_meas = 0;
@@ -64,7 +80,7 @@ void Tracker::step(const Measurement* meas, int n_meas) {
       ekf_innovate(model_, t.ekf, to_meas(meas[j]), in);
       const Q24 m2 = in.ok ? ekf_mahalanobis2(in) : Q24::from_raw(Q24::kMax);
       gated_[row_track_[r]][j] = in.ok && m2 <= gate2_;
-      row[j] = gated_[row_track_[r]][j] ? (m2.raw >> 12) : kNoAssignCost;
+      row[j] = gated_[row_track_[r]][j] ? (m2.raw >> 12) + colour_cost(t, meas[j]) : kNoAssignCost;
     }
     for (int k = 0; k < n_rows; ++k) row[n_meas + k] = k == r ? miss_cost : kNoAssignCost;
   }
@@ -101,6 +117,11 @@ void Tracker::step(const Measurement* meas, int n_meas) {
     t.updated = true;
     ++t.hits;
     t.misses = 0;
+    if (meas[c].has_colour) {
+      for (int k = 0; k < 3; ++k)
+        t.rgb_q4[k] = t.has_colour ? (3 * t.rgb_q4[k] + meas[c].rgb[k] * 16) / 4 : meas[c].rgb[k] * 16;
+      t.has_colour = true;
+    }
     t.height_mm = (3 * t.height_mm + meas[c].height_mm) / 4;
     t.head_mm = {(3 * t.head_mm.x_mm + meas[c].x_mm) / 4, (3 * t.head_mm.y_mm + meas[c].top_y_mm) / 4,
                  (3 * t.head_mm.z_mm + meas[c].z_mm) / 4};
@@ -145,6 +166,8 @@ void Tracker::step(const Measurement* meas, int n_meas) {
     t.updated = true;
     t.height_mm = meas[j].height_mm;
     t.head_mm = {meas[j].x_mm, meas[j].top_y_mm, meas[j].z_mm};
+    t.has_colour = meas[j].has_colour;
+    for (int k = 0; k < 3; ++k) t.rgb_q4[k] = meas[j].rgb[k] * 16;
     ekf_init(model_, to_meas(meas[j]), t.ekf);
     if (p_.birth_hits <= 1) {
       t.confirmed = true;

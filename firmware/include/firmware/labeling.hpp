@@ -45,6 +45,9 @@ struct Measurement {
   std::int32_t width_mm = 0, height_mm = 0;   // from the bounding box and z
   std::int32_t top_y_mm = 0;                  // y of the box's top row at the region's depth (head)
   std::int32_t n_px = 0;
+  std::int16_t min_u = 0, min_v = 0, max_u = 0, max_v = 0;  // the region's box (image)
+  std::uint8_t rgb[3] = {0, 0, 0};            // mean colour of its pixels (region_colour); grey: all equal
+  bool has_colour = false;
 };
 
 // Camera geometry in fixed point, made once at configuration time.

@@ -21,6 +21,8 @@ struct TrackParams {
   int meas_sigma_d_q4 = 4;       // measurement noise of the mean disparity, 1/16 px
   int init_speed_sigma_mm_s = 1500;  // velocity uncertainty of a new track, mm/s
   int min_z_mm = 300;            // nearest valid distance from the camera
+  int colour_sigma = 16;         // grey levels: expected change of a person's mean colour between frames;
+                                 // the colour distance in these units is added to the assignment cost (0 = off)
 };
 
 // One row of the track table.
@@ -33,6 +35,8 @@ struct Track {
   std::int32_t height_mm = 0;    // smoothed 3D height of the region (image box at its depth)
   Vec3Mm head_mm;                // smoothed top of the region: x, top_y_mm, z of the measurements
   bool updated = false;          // this frame
+  std::int32_t rgb_q4[3] = {0, 0, 0};  // smoothed mean colour of its measurements, 1/16 level
+  bool has_colour = false;
   EkfState<Q24> ekf;
   Vec3Mm position_mm() const {
     return {static_cast<std::int32_t>(ekf.x[0].round_int()), static_cast<std::int32_t>(ekf.x[2].round_int()),
@@ -57,6 +61,7 @@ class Tracker {
   const EkfModel<Q24>& model() const { return model_; }
 
  private:
+  std::int64_t colour_cost(const Track& t, const Measurement& m) const;
   static constexpr int kCols = hc::cap::kMaxMeasurements + hc::cap::kMaxTracks;
   TrackParams p_;
   EkfModel<Q24> model_{};

@@ -152,6 +152,38 @@ TEST(TrackTracker, IdsStableThroughCrossingAndOcclusion) {
   EXPECT_GT(t->ambiguous(), 0u);  // the merged blob was not used to update either track
 }
 
+// Two people side by side (red on the left, blue on the right); in one frame the measurements are
+// nearly equidistant, the left one slightly nearer the red track but blue. Position alone gives it
+// to the red track (a swap); with the colour term each track keeps its own colour.
+std::uint32_t red_track_blue_after_ambiguity(int colour_sigma) {
+  TrackParams p;
+  p.colour_sigma = colour_sigma;
+  auto t = make_tracker(p);
+  auto coloured = [](Measurement m, std::uint8_t r, std::uint8_t b) {
+    m.rgb[0] = r;
+    m.rgb[1] = 40;
+    m.rgb[2] = b;
+    m.has_colour = true;
+    return m;
+  };
+  for (int k = 0; k < 20; ++k) {
+    Measurement m[2] = {coloured(meas_at(-30, 0, 4000), 200, 30), coloured(meas_at(30, 0, 4000), 30, 200)};
+    t->step(m, 2);
+  }
+  Measurement amb[2] = {coloured(meas_at(-2, 0, 4000), 30, 200), coloured(meas_at(3, 0, 4000), 200, 30)};
+  t->step(amb, 2);
+  for (int i = 0; i < Tracker::capacity(); ++i) {
+    const Track& tr = t->track(i);
+    if (tr.used && tr.confirmed && tr.position_mm().x_mm < 0) return static_cast<std::uint32_t>(tr.rgb_q4[2] / 16);
+  }
+  return 999;
+}
+
+TEST(TrackTracker, ColourKeepsIdentitiesWherePositionIsAmbiguous) {
+  EXPECT_LT(red_track_blue_after_ambiguity(16), 40u) << "the left (red) track took the red measurement";
+  EXPECT_GT(red_track_blue_after_ambiguity(0), 60u) << "without colour it takes the nearer, blue one";
+}
+
 TEST(TrackTracker, MorePeopleThanTheTableHoldsAreCountedNotTracked) {
   auto t = make_tracker();
   std::vector<Measurement> m;

@@ -1,4 +1,4 @@
-// tests/unit/tracking/split_test.cpp — a region of people side by side is cut between them, one person is not.
+// tests/unit/tracking/split_colour_test.cpp — region splitting between people side by side; a region's mean colour.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -78,6 +78,40 @@ TEST(Split, OnePersonAndAFullTableStayWhole) {
   Region full[1] = {whole(two)};
   EXPECT_EQ(split_wide_regions(kGeo, two.view(), SplitParams{}, full, 1, 1), 1) << "no room for a second piece";
   EXPECT_EQ(full[0].n_px, whole(two).n_px);
+}
+
+}  // namespace
+}  // namespace hc::fw
+
+#include "firmware/region_colour.hpp"
+
+namespace hc::fw {
+namespace {
+
+TEST(RegionColour, MeanOfThePixelsAtTheMeasurementsDepthOnly) {
+  constexpr int w = 20, h = 10;
+  std::vector<std::uint8_t> rgb(w * h * 3, 0);
+  std::vector<std::uint16_t> d(w * h, 0);
+  for (int y = 2; y < 8; ++y)
+    for (int x = 4; x < 16; ++x) {
+      const bool person = x < 10;  // the right half of the box is someone farther away
+      d[y * w + x] = person ? 64 : 40;
+      std::uint8_t* p = &rgb[(y * w + x) * 3];
+      p[0] = person ? 180 : 10;
+      p[1] = person ? (x % 2 ? 100 : 60) : 10;
+      p[2] = 20;
+    }
+  Measurement m;
+  m.d_q8 = 64 * 16;
+  m.min_u = 4, m.max_u = 15, m.min_v = 2, m.max_v = 7;
+  region_colour({rgb.data(), w, h, w * 3, 3}, {d.data(), w, h, w, 1}, m);
+  ASSERT_TRUE(m.has_colour);
+  EXPECT_EQ(m.rgb[0], 180);
+  EXPECT_EQ(m.rgb[1], 80);
+  EXPECT_EQ(m.rgb[2], 20);
+  m.d_q8 = 100 * 16;  // nothing at that depth
+  region_colour({rgb.data(), w, h, w * 3, 3}, {d.data(), w, h, w, 1}, m);
+  EXPECT_FALSE(m.has_colour);
 }
 
 }  // namespace
