@@ -9,10 +9,23 @@ std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, Image
       background_q4.height != disparity_q4.height)
     return 0;
   std::uint32_t dropped = 0;
+  const int w = disparity_q4.width;
   for (int y = 0; y < disparity_q4.height; ++y) {
     std::uint16_t* d = disparity_q4.row(y);
     const std::uint16_t* b = background_q4.row(y);
-    for (int x = 0; x < disparity_q4.width; ++x) {
+    if (p.margin_pct == 0) {  // the default: a constant margin, branch-free (vectorises)
+      const std::int32_t m = p.margin_q4;
+      std::uint32_t row_dropped = 0;
+      for (int x = 0; x < w; ++x) {
+        const std::int32_t dv = d[x], bv = b[x];
+        const bool drop = dv != 0 && bv != 0 && dv <= bv + m;
+        row_dropped += drop;
+        d[x] = static_cast<std::uint16_t>(drop ? 0 : dv);
+      }
+      dropped += row_dropped;
+      continue;
+    }
+    for (int x = 0; x < w; ++x) {
       if (d[x] == 0 || b[x] == 0) continue;
       const std::int32_t pct = b[x] * p.margin_pct / 100;
       const std::int32_t margin = pct > p.margin_q4 ? pct : p.margin_q4;

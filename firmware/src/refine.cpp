@@ -31,10 +31,12 @@ std::int32_t refine_disparity_q8(ImageView<const std::uint8_t> left, ImageView<c
   // Model: d(y) = d0 + d1 (y - vc), in 1/4096 px (a person's disparity changes from feet to head
   // under a tilted camera; one constant d would be pulled toward the best-textured rows).
   std::int64_t d0_q12 = static_cast<std::int64_t>(r.disparity_q8) * 16, d1_q12 = 0;
+  // Large regions (near people at 640x480) use every other row: still hundreds of pixels.
+  const int ystep = r.n_px > p.row_step_px ? 2 : 1;
   for (int it = 0; it < p.iterations; ++it) {
     std::int64_t a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
     int used = 0;
-    for (int y = y0; y <= y1; ++y) {
+    for (int y = y0; y <= y1; y += ystep) {
       const std::uint16_t* dq = disparity_q4.row(y);
       const std::int64_t dv = y - vc;
       const std::int32_t d_row_q8 = static_cast<std::int32_t>((d0_q12 + d1_q12 * dv) / 16);

@@ -21,6 +21,7 @@ struct RefineParams {
   int tolerance_q4 = 16;     // pixels of the box whose own disparity is this close to the region's
   int max_residual = 48;     // grey levels: larger |e| (occlusion edges, another person) are ignored
   int min_pixels = 12;       // fewer usable pixels (or no texture): the region keeps its mean
+  int row_step_px = 600;     // regions of more pixels than this use every other row (cost)
 };
 
 // Returns the refined disparity (1/256 px), or r.disparity_q8 when the region cannot be refined.
