@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 namespace hc::fw {
 
@@ -13,6 +14,27 @@ constexpr std::int64_t div_round(std::int64_t n, std::int64_t d) {  // d > 0
 }
 std::int32_t clamp32(std::int64_t v) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(v, -2000000000, 2000000000));
+}
+// First / last pixel of a row with a disparity (w / -1 when none), four pixels per step.
+int first_set(const std::uint16_t* d, int w) {
+  int x = 0;
+  for (std::uint64_t v = 0; x + 4 <= w; x += 4) {
+    std::memcpy(&v, d + x, sizeof v);
+    if (v != 0) break;
+  }
+  for (; x < w; ++x)
+    if (d[x] != 0) return x;
+  return w;
+}
+int last_set(const std::uint16_t* d, int lo, int w) {
+  int x = w - 1;
+  for (std::uint64_t v = 0; x - 3 >= lo; x -= 4) {
+    std::memcpy(&v, d + x - 3, sizeof v);
+    if (v != 0) break;
+  }
+  for (; x >= lo; --x)
+    if (d[x] != 0) return x;
+  return -1;
 }
 }  // namespace
 
@@ -48,6 +70,7 @@ struct Labeler::Storage {
   std::int32_t region_of[kMaxProvisionalLabels + 1];     // root label -> output region index, -1 = none
   std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
   std::int32_t root_of_region[hc::cap::kMaxRegions];
+  std::int16_t row_lo[hc::cap::kMaxHeight], row_hi[hc::cap::kMaxHeight];  // x extent of each row's disparities
 };
 
 Labeler::Labeler() = default;
@@ -92,13 +115,18 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
   const int step = p_.disparity_step_q4;
   const auto close = [step](int a, int b) { return std::abs(a - b) <= step; };
 
-  // Pass 1: provisional labels, equivalences, pixel counts.
+  // Pass 1: provisional labels, equivalences, pixel counts. Labels are written (and read) only
+  // within each row's extent [row_lo, row_hi] of disparities; outside it they are 0.
   for (int y = 0; y < h; ++y) {
     const std::uint16_t* d = disp.row(y);
-    const std::uint16_t* dn = y > 0 ? disp.row(y - 1) : nullptr;
+    const int lo = first_set(d, w), hi = last_set(d, lo, w);
+    s.row_lo[y] = static_cast<std::int16_t>(lo);
+    s.row_hi[y] = static_cast<std::int16_t>(hi);
+    const std::uint16_t* dn = y > 0 && s.row_hi[y - 1] >= s.row_lo[y - 1] ? disp.row(y - 1) : nullptr;
+    const int nlo = dn ? s.row_lo[y - 1] : 0, nhi = dn ? s.row_hi[y - 1] : -1;
     std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
-    const std::int32_t* labn = y > 0 ? lab - w : nullptr;
-    for (int x = 0; x < w; ++x) {
+    const std::int32_t* labn = lab - w;
+    for (int x = lo; x <= hi; ++x) {
       const int dv = d[x];
       if (dv == 0) {
         lab[x] = 0;
@@ -109,11 +137,11 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
         if (nl == 0 || !close(dv, nd)) return;
         l = l == 0 ? nl : join(l, nl);
       };
-      if (x > 0) consider(lab[x - 1], d[x - 1]);
+      if (x > lo) consider(lab[x - 1], d[x - 1]);
       if (dn) {
-        if (x > 0) consider(labn[x - 1], dn[x - 1]);
-        consider(labn[x], dn[x]);
-        if (x + 1 < w) consider(labn[x + 1], dn[x + 1]);
+        if (x - 1 >= nlo && x - 1 <= nhi) consider(labn[x - 1], dn[x - 1]);
+        if (x >= nlo && x <= nhi) consider(labn[x], dn[x]);
+        if (x + 1 >= nlo && x + 1 <= nhi) consider(labn[x + 1], dn[x + 1]);
       }
       if (l == 0) {
         if (n_labels_ >= kMaxProvisionalLabels) {  // table full: this pixel stays unlabeled
@@ -169,7 +197,7 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
   for (int y = 0; y < h; ++y) {
     const std::uint16_t* d = disp.row(y);
     const std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
+    for (int x = s.row_lo[y]; x <= s.row_hi[y]; ++x) {
       if (lab[x] == 0) continue;
       const int r = s.region_of[lab[x]];
       if (r < 0) continue;
