@@ -1,62 +1,69 @@
 // firmware/src/stereo.cpp — sparse-census block matcher, full-frame or restricted to foreground (subtraction stereo).
 //
 // Cost: a 16-bit sparse census over a 7x7 neighbourhood (offsets {-3,-1,1,3}^2), Hamming distance,
-// summed over a (2r+1)^2 window. Column sums are kept per (x, d) and moved down one row at a time
-// only where the row needs them (the foreground runs dilated by r); a column that was not needed in
-// the row above is summed afresh. So the work grows with foreground pixels x disparities, and the
-// full-frame mode (empty masks) is the same code with every pixel "foreground".
+// summed over a (2r+1)^2 window. Disparities are processed per pixel in blocks of 16 lanes
+// (stereo_kernels.cpp), every array is laid out [x][d] so that a pixel's costs are contiguous:
+//  - the Hamming costs of a row are computed once into a ring of 2r+2 rows (census XOR popcount),
+//    only at the columns some row within r needs (its foreground spans dilated by r);
+//  - the window column sums move down one row (+ entering row - leaving row of the ring) where the
+//    row above had them, and are summed afresh from the ring elsewhere;
+//  - along a foreground span the window sum slides in x (+ column x+r - column x-r-1), and winner,
+//    second best, sub-pixel and the right image's winner (a sliding register window over x - d)
+//    come out of the same pass over the pixel's disparities.
+// So the work grows with foreground pixels x disparities, and the full-frame mode (empty masks) is
+// the same code with every pixel "foreground".
 // Decision: winner-take-all, uniqueness against the best non-adjacent disparity, left-right check
 // on the same aggregated costs (right pixel xr takes the best left pixel xr + d), parabola
-// sub-pixel to 1/16 px. All integer; the inner loops over d are branch-free for auto-vectorising.
+// sub-pixel to 1/16 px. All integer. Ties go to the smaller disparity everywhere.
 #pragma GCC optimize("O3")
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <new>
-#include <cstdlib>
 
 #include "firmware/capacity.hpp"
+#include "firmware/front_vec.hpp"
 #include "firmware/shadow.hpp"
 #include "firmware/stereo.hpp"
-#include "firmware/front_vec.hpp"
+#include "firmware/stereo_kernels.hpp"
 
 namespace hc::fw {
 
 namespace {
 constexpr int kCensusRadius = 3;               // sparse census over 7x7
-constexpr int kMaxBlockRadius = 7;              // window at most 15x15: 225 x 16 < 65535
-constexpr int kMergeGap = 16;                   // foreground runs this close are one span
-constexpr std::int16_t kInvalidCost = 0x7FFF;   // aggregated cost of a disparity that is not a candidate
-
-inline std::uint16_t popcount16(std::uint16_t v) {
-  // Bit tricks rather than a popcnt instruction: the compiler vectorises these over d.
-  std::uint32_t x = v;
-  x = x - ((x >> 1) & 0x5555u);
-  x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
-  x = (x + (x >> 4)) & 0x0F0Fu;
-  return static_cast<std::uint16_t>((x + (x >> 8)) & 0x1Fu);
-}
+constexpr int kMaxBlockRadius = 7;              // window at most 15x15: 225 x 16 < 0x7FFF
+constexpr int kMergeGap = 4;                    // foreground runs this close are one span (slide through the gap)
+constexpr int kWordBits = 64;                   // column masks: one bit per column
 }  // namespace
 
 struct StereoMatcher::State {
   int w = 0, h = 0, d = 0, r = 0;
+  int dp = 0;           // disparities rounded up to whole blocks of kLanes
+  int nb = 0;           // blocks per pixel
+  int nw = 0;           // 64-bit words per column-mask row
+  int rstride = 0;      // reversed right census row: w + dp elements
   StereoParams p;
-  int pad = 0;          // zero census columns left of x = 0 in the right image rows (x - d < 0)
-  int cstride = 0;      // census row stride, elements
-  std::unique_ptr<std::uint16_t[]> census_l, census_r;  // h rows of (pad + w)
-  std::unique_ptr<std::int16_t[]> colsum;               // d rows of w: window column sums for the current row
-  std::unique_ptr<int[]> colsum_row;                    // w: row the colsum of column x belongs to (-1 none)
-  std::unique_ptr<std::int16_t[]> agg;                  // d rows of w: aggregated costs, kInvalidCost = no candidate
-  std::unique_ptr<std::uint8_t[]> need;                 // w: column needed this row (fg dilated by r)
-  std::unique_ptr<std::int16_t[]> row_lo, row_hi;       // h: x extent of left foreground per row
-  std::unique_ptr<std::int16_t[]> best_c, best_d, second_c;  // w: WTA of the current row
-  std::unique_ptr<std::int16_t[]> rbest_c, rbest_d;     // w + d: right-to-left WTA, indexed xr + d
-  std::unique_ptr<std::int16_t[]> runs;                 // w + 2: [start, end] pairs of the row's fg runs
+  std::unique_ptr<std::uint16_t[]> census_l;   // h rows of w
+  std::unique_ptr<std::uint16_t[]> census_rr;  // h rows of (w + dp): right census reversed, [w - 1 - xr]; 0 for xr < 0
+  std::unique_ptr<std::uint16_t[]> census_tmp; // w: one right row before reversing
+  std::unique_ptr<std::int16_t[]> hring;       // (2r + 2) rows of w * dp: Hamming costs, [x * dp + d]
+  std::unique_ptr<std::int16_t[]> colsum;      // w * dp: window column sums of the current row
+  std::unique_ptr<int[]> colsum_row;           // w: row the column sum of x belongs to (-2 none)
+  std::unique_ptr<std::uint64_t[]> need;       // h rows of nw: columns the row's windows read
+  std::unique_ptr<std::uint64_t[]> vneed;      // h rows of nw: columns some row within r needs
+  std::unique_ptr<std::int16_t[]> row_lo, row_hi;  // h: x extent of left foreground per row
+  std::unique_ptr<std::int16_t[]> rinv;        // w + dp: kInvalidCost where right pixel xr cannot match, [w - 1 - xr]
+  std::unique_ptr<std::int16_t[]> dinv;        // dp: kInvalidCost for padding lanes d >= max_disparity
+  std::unique_ptr<std::int16_t[]> rbest_c, rbest_d;  // w + dp: right-to-left winner, [w - 1 - xr]
+  std::unique_ptr<std::int16_t[]> best_d;      // w: winner of the row's pixels, -1 none / rejected
+  std::unique_ptr<std::int16_t[]> runs;        // w + 2: [start, end] pairs of the row's spans
 
-  std::uint16_t* cl(int y) { return census_l.get() + static_cast<std::ptrdiff_t>(y) * cstride + pad; }
-  std::uint16_t* cr(int y) { return census_r.get() + static_cast<std::ptrdiff_t>(y) * cstride + pad; }
-  std::int16_t* col(int d) { return colsum.get() + static_cast<std::ptrdiff_t>(d) * w; }
-  std::int16_t* ag(int d) { return agg.get() + static_cast<std::ptrdiff_t>(d) * w; }
+  std::uint16_t* cl(int y) { return census_l.get() + static_cast<std::ptrdiff_t>(y) * w; }
+  std::uint16_t* crr(int y) { return census_rr.get() + static_cast<std::ptrdiff_t>(y) * rstride; }
+  std::int16_t* hrow(int y) { return hring.get() + static_cast<std::ptrdiff_t>(y % (2 * r + 2)) * w * dp; }
+  std::uint64_t* need_row(int y) { return need.get() + static_cast<std::ptrdiff_t>(y) * nw; }
+  std::uint64_t* vneed_row(int y) { return vneed.get() + static_cast<std::ptrdiff_t>(y) * nw; }
 };
 
 StereoMatcher::StereoMatcher() = default;
@@ -76,28 +83,34 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->d = p.max_disparity;
   s->r = p.block_radius;
   s->p = p;
-  s->pad = (p.max_disparity + kMaxBlockRadius + 7) & ~7;
-  s->cstride = s->pad + width;
-  const std::size_t wd = static_cast<std::size_t>(width) * p.max_disparity;
-  const std::size_t cn = static_cast<std::size_t>(height) * s->cstride;
-  const std::size_t wpd = static_cast<std::size_t>(width) + p.max_disparity;
-  s->census_l.reset(new (std::nothrow) std::uint16_t[cn]());
-  s->census_r.reset(new (std::nothrow) std::uint16_t[cn]());
+  s->dp = (p.max_disparity + kLanes - 1) / kLanes * kLanes;
+  s->nb = s->dp / kLanes;
+  s->nw = (width + kWordBits - 1) / kWordBits;
+  s->rstride = width + s->dp;
+  const std::size_t wd = static_cast<std::size_t>(width) * s->dp;
+  const std::size_t wpd = static_cast<std::size_t>(width) + s->dp;
+  const std::size_t masks = static_cast<std::size_t>(height) * s->nw;
+  s->census_l.reset(new (std::nothrow) std::uint16_t[static_cast<std::size_t>(height) * width]());
+  s->census_rr.reset(new (std::nothrow) std::uint16_t[static_cast<std::size_t>(height) * s->rstride]());
+  s->census_tmp.reset(new (std::nothrow) std::uint16_t[width]());
+  s->hring.reset(new (std::nothrow) std::int16_t[wd * (2 * s->r + 2)]());
   s->colsum.reset(new (std::nothrow) std::int16_t[wd]());
   s->colsum_row.reset(new (std::nothrow) int[width]);
-  s->agg.reset(new (std::nothrow) std::int16_t[wd]());
-  s->need.reset(new (std::nothrow) std::uint8_t[width]());
+  s->need.reset(new (std::nothrow) std::uint64_t[masks]());
+  s->vneed.reset(new (std::nothrow) std::uint64_t[masks]());
   s->row_lo.reset(new (std::nothrow) std::int16_t[height]);
   s->row_hi.reset(new (std::nothrow) std::int16_t[height]);
-  s->best_c.reset(new (std::nothrow) std::int16_t[width]);
-  s->best_d.reset(new (std::nothrow) std::int16_t[width]);
-  s->second_c.reset(new (std::nothrow) std::int16_t[width]);
+  s->rinv.reset(new (std::nothrow) std::int16_t[wpd]);
+  s->dinv.reset(new (std::nothrow) std::int16_t[s->dp]);
   s->rbest_c.reset(new (std::nothrow) std::int16_t[wpd]);
   s->rbest_d.reset(new (std::nothrow) std::int16_t[wpd]);
+  s->best_d.reset(new (std::nothrow) std::int16_t[width]);
   s->runs.reset(new (std::nothrow) std::int16_t[static_cast<std::size_t>(width) + 2]);
-  if (!s->census_l || !s->census_r || !s->colsum || !s->colsum_row || !s->agg || !s->need || !s->row_lo ||
-      !s->row_hi || !s->best_c || !s->best_d || !s->second_c || !s->rbest_c || !s->rbest_d || !s->runs)
+  if (!s->census_l || !s->census_rr || !s->census_tmp || !s->hring || !s->colsum || !s->colsum_row || !s->need ||
+      !s->vneed || !s->row_lo || !s->row_hi || !s->rinv || !s->dinv || !s->rbest_c || !s->rbest_d || !s->best_d ||
+      !s->runs)
     return false;
+  for (int d = 0; d < s->dp; ++d) s->dinv[d] = d < p.max_disparity ? 0 : kInvalidCost;
   s_ = std::move(s);
   return true;
 }
@@ -134,52 +147,75 @@ void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, std::uin
   }
 }
 
-// col[x] += H(a_l[x], a_r[x]) - H(b_l[x], b_r[x]) over [x0, x1] (a row enters the window, b leaves).
-HC_VEC void slide_columns(std::int16_t* __restrict col, const std::uint16_t* __restrict al, const std::uint16_t* __restrict ar,
-                   const std::uint16_t* __restrict bl, const std::uint16_t* __restrict br, int x0, int x1) {
-  for (int x = x0; x <= x1; ++x)
-    col[x] = static_cast<std::int16_t>(col[x] + popcount16(static_cast<std::uint16_t>(al[x] ^ ar[x])) -
-                                       popcount16(static_cast<std::uint16_t>(bl[x] ^ br[x])));
-}
-
-// a[i] = sum of c[i .. i + 2r] (the caller passes c offset by -r), vectorised over i.
-HC_VEC void box_sum(const std::int16_t* __restrict c, std::int16_t* __restrict a, int r2, int n) {
-  for (int i = 0; i < n; ++i) a[i] = c[i];
-  for (int k = 1; k <= r2; ++k) {
-    const std::int16_t* __restrict ck = c + k;
-    for (int i = 0; i < n; ++i) a[i] = static_cast<std::int16_t>(a[i] + ck[i]);
+// Bits [a, b] of a column mask.
+void set_bits(std::uint64_t* m, int a, int b) {
+  for (int wi = a / kWordBits; wi <= b / kWordBits; ++wi) {
+    const int lo = std::max(a, wi * kWordBits) - wi * kWordBits, hi = std::min(b, wi * kWordBits + kWordBits - 1) - wi * kWordBits;
+    const std::uint64_t bits = (hi == kWordBits - 1 ? ~std::uint64_t{0} : ((std::uint64_t{1} << (hi + 1)) - 1)) &
+                               ~((std::uint64_t{1} << lo) - 1);
+    m[wi] |= bits;
   }
 }
 
-// a[i] = kInvalidCost where m[i] is not foreground.
-HC_VEC void keep_where_fg(std::int16_t* __restrict a, const std::uint8_t* __restrict m, int n) {
-  for (int i = 0; i < n; ++i) a[i] = m[i] == kLabelForeground ? a[i] : kInvalidCost;
-}
-
-HC_VEC void wta_update(const std::int16_t* __restrict a, std::int16_t* __restrict bc, std::int16_t* __restrict bd,
-                       std::int16_t d, int n) {
-  for (int i = 0; i < n; ++i) {
-    const std::int16_t v = a[i];
-    const bool m = v < bc[i];
-    bc[i] = m ? v : bc[i];
-    bd[i] = m ? d : bd[i];
+// Calls f(a, b) for each run [a, b] of set bits of a column mask, left to right.
+template <typename F>
+void for_each_run(const std::uint64_t* m, int nw, F&& f) {
+  int x = 0;
+  const int n = nw * kWordBits;
+  while (x < n) {
+    int wi = x / kWordBits;
+    std::uint64_t v = m[wi] & (~std::uint64_t{0} << (x % kWordBits));
+    while (v == 0 && ++wi < nw) v = m[wi];
+    if (v == 0) return;
+    const int a = wi * kWordBits + __builtin_ctzll(v);
+    // End of the run: first clear bit at or after a.
+    int wj = a / kWordBits;
+    std::uint64_t u = ~m[wj] & (~std::uint64_t{0} << (a % kWordBits));
+    while (u == 0 && ++wj < nw) u = ~m[wj];
+    const int e = u == 0 ? n : wj * kWordBits + __builtin_ctzll(u);
+    f(a, e - 1);
+    x = e;
   }
 }
 
-// Best cost over disparities more than one away from the winner.
-HC_VEC void second_update(const std::int16_t* __restrict a, const std::int16_t* __restrict bd, std::int16_t* __restrict sc,
-                          std::int16_t d, int n) {
-  for (int i = 0; i < n; ++i) {
-    const std::uint16_t off = static_cast<std::uint16_t>(d - bd[i] + 1);
-    const std::int16_t v = (off > 2) ? a[i] : kInvalidCost;
-    sc[i] = v < sc[i] ? v : sc[i];
-  }
+// Extent [lo, hi] of set bits (lo > hi when none).
+void mask_extent(const std::uint64_t* m, int nw, int& lo, int& hi) {
+  lo = nw * kWordBits;
+  hi = -1;
+  for (int wi = 0; wi < nw; ++wi)
+    if (m[wi] != 0) {
+      lo = wi * kWordBits + __builtin_ctzll(m[wi]);
+      break;
+    }
+  for (int wi = nw - 1; wi >= 0; --wi)
+    if (m[wi] != 0) {
+      hi = wi * kWordBits + kWordBits - 1 - __builtin_clzll(m[wi]);
+      break;
+    }
 }
 
-HC_VEC void add_columns(std::int16_t* __restrict col, const std::uint16_t* __restrict l, const std::uint16_t* __restrict r,
-                 int x0, int x1) {
-  for (int x = x0; x <= x1; ++x)
-    col[x] = static_cast<std::int16_t>(col[x] + popcount16(static_cast<std::uint16_t>(l[x] ^ r[x])));
+// Foreground runs of a left mask row within [lo, hi]; runs closer than kMergeGap are one span.
+int find_spans(const std::uint8_t* lm, int lo, int hi, std::int16_t* runs) {
+  if (lm == nullptr) {
+    runs[0] = static_cast<std::int16_t>(lo);
+    runs[1] = static_cast<std::int16_t>(hi);
+    return 1;
+  }
+  int n_runs = 0;
+  for (int x = lo; x <= hi;) {
+    while (x <= hi && lm[x] != kLabelForeground) ++x;
+    if (x > hi) break;
+    const int x0 = x;
+    while (x <= hi && lm[x] == kLabelForeground) ++x;
+    if (n_runs > 0 && x0 - runs[2 * n_runs - 1] <= kMergeGap) {
+      runs[2 * n_runs - 1] = static_cast<std::int16_t>(x - 1);
+    } else {
+      runs[2 * n_runs] = static_cast<std::int16_t>(x0);
+      runs[2 * n_runs + 1] = static_cast<std::int16_t>(x - 1);
+      ++n_runs;
+    }
+  }
+  return n_runs;
 }
 
 }  // namespace
@@ -188,7 +224,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
                             ImageView<const std::uint8_t> left_mask, ImageView<const std::uint8_t> right_mask,
                             ImageView<std::uint16_t> disparity_q4) {
   State& s = *s_;
-  const int w = s.w, h = s.h, nd = s.d, r = s.r;
+  const int w = s.w, h = s.h, nd = s.d, r = s.r, dp = s.dp, nw = s.nw;
   if (!disparity_q4.valid() || disparity_q4.width != w || disparity_q4.height != h) return;
   for (int y = 0; y < h; ++y) std::memset(disparity_q4.row(y), 0, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
   if (!left.valid() || !right.valid() || left.width != w || left.height != h || right.width != w || right.height != h ||
@@ -200,9 +236,11 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
       (masked_r && (right_mask.width != w || right_mask.height != h)))
     return;
 
-  // 1. Foreground extent per row of the left image, restricted to matchable pixels.
+  // 1. Foreground extent per row of the left image, restricted to matchable pixels; the spans of
+  //    each row dilated by r are the columns its windows read (need).
   const int xmin_match = r, xmax_match = w - 1 - r;
   int ymin = h, ymax = -1;
+  std::int16_t* runs = s.runs.get();
   for (int y = 0; y < h; ++y) {
     int lo = w, hi = -1;
     if (y >= r && y < h - r) {
@@ -226,150 +264,119 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     s.row_lo[y] = static_cast<std::int16_t>(lo);
     s.row_hi[y] = static_cast<std::int16_t>(hi);
     if (hi >= lo) {
-      ymin = std::min(ymin, y);
-      ymax = std::max(ymax, y);
+      if (ymax < 0) ymin = y;
+      ymax = y;
+      std::uint64_t* nrow = s.need_row(y);
+      std::memset(nrow, 0, static_cast<std::size_t>(nw) * sizeof(std::uint64_t));
+      const int n_runs = find_spans(masked_l ? left_mask.row(y) : nullptr, lo, hi, runs);
+      for (int k = 0; k < n_runs; ++k) set_bits(nrow, runs[2 * k] - r, runs[2 * k + 1] + r);
     }
   }
   if (ymax < 0) return;
 
-  // 2. Census where windows will read it: rows y +- r, columns of the extent +- r (right: - d too).
-  for (int y = std::max(0, ymin - r); y <= std::min(h - 1, ymax + r); ++y) {
-    int lo = w, hi = -1;
-    for (int yy = std::max(ymin, y - r); yy <= std::min(ymax, y + r); ++yy) {
-      if (s.row_hi[yy] < s.row_lo[yy]) continue;
-      lo = std::min<int>(lo, s.row_lo[yy]);
-      hi = std::max<int>(hi, s.row_hi[yy]);
+  // 2. Columns each row's Hamming costs are needed at (any row within r needs them), and the census
+  //    there: left at those columns, right also up to dp - 1 columns further left.
+  const int y_first = ymin - r, y_last = ymax + r;
+  for (int yy = y_first; yy <= y_last; ++yy) {
+    std::uint64_t* v = s.vneed_row(yy);
+    std::memset(v, 0, static_cast<std::size_t>(nw) * sizeof(std::uint64_t));
+    for (int y = std::max(ymin, yy - r); y <= std::min(ymax, yy + r); ++y) {
+      if (s.row_hi[y] < s.row_lo[y]) continue;
+      const std::uint64_t* n = s.need_row(y);
+      for (int wi = 0; wi < nw; ++wi) v[wi] |= n[wi];
     }
+    int lo, hi;
+    mask_extent(v, nw, lo, hi);
     if (hi < lo) continue;
-    census_row(left, y, std::max(0, lo - r), std::min(w - 1, hi + r), s.cl(y));
-    census_row(right, y, std::max(0, lo - r - nd + 1), std::min(w - 1, hi + r), s.cr(y));
+    census_row(left, yy, lo, hi, s.cl(yy));
+    const int rlo = std::max(0, lo - dp + 1);
+    std::uint16_t* tmp = s.census_tmp.get();
+    census_row(right, yy, rlo, hi, tmp);
+    std::uint16_t* rr = s.crr(yy) + (w - 1);
+    for (int x = rlo; x <= hi; ++x) rr[-x] = tmp[x];
   }
 
-  std::fill(s.colsum_row.get(), s.colsum_row.get() + w, -1);
-  const int uniq = s.p.uniqueness_pct;
-  const int lr_tol = s.p.lr_tolerance_px;
-  std::uint8_t* need = s.need.get();
-  std::int16_t* runs = s.runs.get();
-  std::int16_t* bc = s.best_c.get();
+  const auto hamming = [&](int yy) {
+    std::int16_t* out = s.hrow(yy);
+    const std::uint16_t* cl = s.cl(yy);
+    const std::uint16_t* rr = s.crr(yy) + (w - 1);
+    for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols(cl, rr, out, a, b, s.nb); });
+  };
+  for (int yy = y_first; yy < ymin + r; ++yy) hamming(yy);
+
+  // No column sum is valid yet: the marker must differ from every y - 1 >= -1 (r = 0 starts at y = 0).
+  std::fill(s.colsum_row.get(), s.colsum_row.get() + w, -2);
   std::int16_t* bd = s.best_d.get();
-  std::int16_t* sc = s.second_c.get();
-  std::int16_t* rc = s.rbest_c.get() + nd;  // indexed by xr >= -nd
-  std::int16_t* rd = s.rbest_d.get() + nd;
+  std::int16_t* rinv = s.rinv.get() + (w - 1);  // rinv[-xr]
+  std::int16_t* rc = s.rbest_c.get() + (w - 1);
+  std::int16_t* rd = s.rbest_d.get() + (w - 1);
+  const std::int16_t* hrows[2 * kMaxBlockRadius + 1];
+
+  SpanArgs a;
+  a.col = s.colsum.get();
+  a.rinv = rinv;
+  a.dinv_last = s.dinv.get() + dp - kLanes;
+  a.rc = rc;
+  a.rd = rd;
+  a.bd = bd;
+  a.dp = dp;
+  a.r = r;
+  a.nd = nd;
+  a.uniq = s.p.uniqueness_pct;
 
   for (int y = ymin; y <= ymax; ++y) {
+    hamming(y + r);  // the row entering the window of row y
     const int lo = s.row_lo[y], hi = s.row_hi[y];
     if (hi < lo) continue;
     const std::uint8_t* lm = masked_l ? left_mask.row(y) : nullptr;
     const std::uint8_t* rm = masked_r ? right_mask.row(y) : nullptr;
 
-    // 3. Foreground spans of the row (at most w/2 + 1 of them: the runs array holds w + 2 entries).
-    int n_runs = 0;
-    if (lm == nullptr) {
-      runs[0] = static_cast<std::int16_t>(lo);
-      runs[1] = static_cast<std::int16_t>(hi);
-      n_runs = 1;
-    } else {
-      for (int x = lo; x <= hi;) {
-        while (x <= hi && lm[x] != kLabelForeground) ++x;
-        if (x > hi) break;
+    // 3. Column sums: moved down from y - 1 where valid, else summed afresh over the ring.
+    for (int k = 0; k < 2 * r + 1; ++k) hrows[k] = s.hrow(y - r + k);
+    const std::int16_t* h_in = s.hrow(y + r);
+    const std::int16_t* h_out = s.hrow(y - r - 1 + 2 * r + 2);  // (y - r - 1) mod ring, kept non-negative
+    int* crow = s.colsum_row.get();
+    for_each_run(s.need_row(y), nw, [&](int ra, int rb) {
+      for (int x = ra; x <= rb;) {
+        const bool slide = crow[x] == y - 1;
         const int x0 = x;
-        while (x <= hi && lm[x] == kLabelForeground) ++x;
-        // Runs closer than kMergeGap are processed as one span (gap pixels are costed, then marked
-        // invalid): fewer, longer vector loops. A chessboard row is a single span.
-        if (n_runs > 0 && x0 - runs[2 * n_runs - 1] <= kMergeGap) {
-          runs[2 * n_runs - 1] = static_cast<std::int16_t>(x - 1);
-        } else {
-          runs[2 * n_runs] = static_cast<std::int16_t>(x0);
-          runs[2 * n_runs + 1] = static_cast<std::int16_t>(x - 1);
-          ++n_runs;
-        }
+        while (x <= rb && (crow[x] == y - 1) == slide) crow[x++] = y;
+        const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(x0) * dp, n = static_cast<std::ptrdiff_t>(x - x0) * dp;
+        if (slide)
+          col_slide(s.colsum.get() + off, h_in + off, h_out + off, n);
+        else
+          col_fresh(s.colsum.get() + off, hrows, 2 * r + 1, off, n);
       }
+    });
+
+    // 4. Which right pixels xr = x - d a foreground pixel of this row can match (-xr indexed).
+    const int n_runs = find_spans(lm, lo, hi, runs);
+    const int xr_lo = lo - dp + 1, xr_hi = hi;
+    for (int xr = xr_lo; xr <= xr_hi; ++xr) {
+      const bool ok = xr >= r && (rm == nullptr || rm[xr] == kLabelForeground);
+      rinv[-xr] = ok ? 0 : kInvalidCost;
+      rc[-xr] = kInvalidCost;
+      rd[-xr] = -1;
     }
 
-    // 4. Columns needed (runs dilated by r); column sums moved down from y-1 where valid, else afresh.
-    const int nlo = std::max(0, lo - r), nhi = std::min(w - 1, hi + r);
-    std::memset(need + nlo, 0, static_cast<std::size_t>(nhi - nlo + 1));
-    for (int k = 0; k < n_runs; ++k)
-      std::memset(need + (runs[2 * k] - r), 1, static_cast<std::size_t>(runs[2 * k + 1] - runs[2 * k] + 2 * r + 1));
-    for (int x = nlo; x <= nhi;) {
-      if (!need[x]) {
-        ++x;
-        continue;
-      }
-      const bool inc = s.colsum_row[x] == y - 1;
-      const int a = x;
-      while (x <= nhi && need[x] && (s.colsum_row[x] == y - 1) == inc) ++x;
-      const int b = x - 1;
-      if (inc) {
-        const std::uint16_t *al = s.cl(y + r), *ar = s.cr(y + r), *bl = s.cl(y - r - 1), *br = s.cr(y - r - 1);
-        for (int d = 0; d < nd; ++d) slide_columns(s.col(d), al, ar - d, bl, br - d, a, b);
-      } else {
-        for (int d = 0; d < nd; ++d) {
-          std::int16_t* col = s.col(d);
-          std::memset(col + a, 0, static_cast<std::size_t>(b - a + 1) * sizeof(std::int16_t));
-          for (int yy = y - r; yy <= y + r; ++yy) add_columns(col, s.cl(yy), s.cr(yy) - d, a, b);
-        }
-      }
-      for (int i = a; i <= b; ++i) s.colsum_row[i] = y;
-    }
-
-    // 5. Aggregated costs of the foreground pixels (only read within the runs).
-    for (int k = 0; k < n_runs; ++k) {
-      const int x0 = runs[2 * k], x1 = runs[2 * k + 1];
-      for (int d = 0; d < nd; ++d) {
-        std::int16_t* __restrict a = s.ag(d);
-        const std::int16_t* __restrict c = s.col(d);
-        // Candidates need the right window inside the image (x - d - r >= 0) and a foreground right pixel.
-        const int xv = std::clamp(d + r, x0, x1 + 1);
-        for (int x = x0; x < xv; ++x) a[x] = kInvalidCost;
-        if (xv <= x1) box_sum(c + xv - r, a + xv, 2 * r, x1 - xv + 1);
-        if (rm != nullptr && xv <= x1) keep_where_fg(a + xv, rm - d + xv, x1 - xv + 1);
-        if (lm != nullptr && xv <= x1) keep_where_fg(a + xv, lm + xv, x1 - xv + 1);
-      }
-      // 6. Winner-take-all and the best non-adjacent cost, vectorised over x.
-      for (int x = x0; x <= x1; ++x) {
-        bc[x] = kInvalidCost;
-        bd[x] = -1;
-        sc[x] = kInvalidCost;
-      }
-      for (int d = 0; d < nd; ++d) wta_update(s.ag(d) + x0, bc + x0, bd + x0, static_cast<std::int16_t>(d), x1 - x0 + 1);
-      for (int d = 0; d < nd; ++d) second_update(s.ag(d) + x0, bd + x0, sc + x0, static_cast<std::int16_t>(d), x1 - x0 + 1);
-    }
-
-    // 7. Right-to-left winner of every right pixel a foreground pixel can reach (xr = x - d), over
-    //    the foreground left pixels xr + d of all runs.
-    for (int k = 0; k < n_runs; ++k)
-      for (int xr = runs[2 * k] - nd + 1; xr <= runs[2 * k + 1]; ++xr) {
-        rc[xr] = kInvalidCost;
-        rd[xr] = -1;
-      }
-    for (int k = 0; k < n_runs; ++k) {
-      const int x0 = runs[2 * k], n = runs[2 * k + 1] - x0 + 1;
-      for (int d = 0; d < nd; ++d)
-        wta_update(s.ag(d) + x0, rc + x0 - d, rd + x0 - d, static_cast<std::int16_t>(d), n);
-    }
-
-    // 8. Uniqueness, left-right check, sub-pixel.
+    // 5. Window sums, winner, second best, sub-pixel and the right-to-left winner per span.
     std::uint16_t* out = disparity_q4.row(y);
+    a.lm = lm;
+    a.out = out;
     for (int k = 0; k < n_runs; ++k) {
+      a.x0 = runs[2 * k];
+      a.x1 = runs[2 * k + 1];
+      match_span(a, s.nb);
+    }
+
+    // 6. Left-right check.
+    const int lr_tol = s.p.lr_tolerance_px;
+    for (int k = 0; k < n_runs; ++k)
       for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {
         const int best = bd[x];
-        if (best < 0 || bc[x] == kInvalidCost) continue;  // also every non-foreground pixel of a span
-        const int c0 = bc[x];
-        if (sc[x] != kInvalidCost && (sc[x] - c0) * 100 <= uniq * c0) continue;
-        if (std::abs(rd[x - best] - best) > lr_tol) continue;
-        int q4 = best * 16;
-        if (best > 0 && best < nd - 1) {
-          const int cm = s.ag(best - 1)[x], cp = s.ag(best + 1)[x];
-          if (cm != kInvalidCost && cp != kInvalidCost) {
-            const int den = cm - 2 * c0 + cp;
-            const int num = 8 * (cm - cp);
-            if (den > 0) q4 += std::clamp((num + (num >= 0 ? den / 2 : -den / 2)) / den, -8, 8);
-          }
-        }
-        out[x] = static_cast<std::uint16_t>(best == 0 ? 0 : std::max(q4, 1));
+        if (best < 0) continue;
+        if (std::abs(rd[-(x - best)] - best) > lr_tol) out[x] = 0;
       }
-    }
   }
 }
 

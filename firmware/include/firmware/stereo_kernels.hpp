@@ -1,0 +1,37 @@
+// firmware/stereo_kernels.hpp — the block matcher's per-pixel kernels over blocks of 16 disparities (private to firmware/src).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+namespace hc::fw {
+
+inline constexpr int kLanes = 16;                    // disparities per block (one 256-bit vector of int16)
+inline constexpr std::int16_t kInvalidCost = 0x7FFF;  // aggregated cost of a disparity that is not a candidate
+
+// out[x * nb * kLanes + d] = popcount(cl[x] ^ rr[-x + d]) for x in [a, b], d < nb * kLanes
+// (rr[-xr] is the right census at xr: the reversed row makes a pixel's candidates contiguous).
+void hamming_cols(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
+// col[i] += in[i] - out[i], i < n.
+void col_slide(std::int16_t* col, const std::int16_t* in, const std::int16_t* out, std::ptrdiff_t n);
+// col[i] = sum over k < n_rows of rows[k][off + i], i < n.
+void col_fresh(std::int16_t* col, const std::int16_t* const* rows, int n_rows, std::ptrdiff_t off, std::ptrdiff_t n);
+
+// One foreground span [x0, x1] of a row: window sums slide along x over the column sums; each
+// left-foreground pixel gets winner, best non-adjacent cost, uniqueness, sub-pixel (out[x], 0 when
+// rejected; bd[x] = winner or -1), and updates the right-to-left winner rc/rd[-xr] (-xr indexed,
+// initialised by the caller) — the left-right check itself is the caller's, once the row is done.
+struct SpanArgs {
+  const std::int16_t* col = nullptr;        // column sums, [x * dp + d]
+  const std::int16_t* rinv = nullptr;       // [-xr]: kInvalidCost where right pixel xr cannot match, else 0
+  const std::int16_t* dinv_last = nullptr;  // last block: kInvalidCost at the padding lanes d >= nd
+  const std::uint8_t* lm = nullptr;         // left mask row (255 = foreground), nullptr = all foreground
+  std::int16_t* rc = nullptr;               // [-xr]: right-to-left best cost
+  std::int16_t* rd = nullptr;               // [-xr]: its disparity, -1 none
+  std::int16_t* bd = nullptr;               // [x]
+  std::uint16_t* out = nullptr;             // [x], disparity x 16
+  int dp = 0, r = 0, nd = 0, uniq = 0;
+  int x0 = 0, x1 = -1;
+};
+void match_span(const SpanArgs& a, int nb);
+
+}  // namespace hc::fw

@@ -1,0 +1,201 @@
+// firmware/src/stereo_kernels.cpp — the block matcher's kernels over blocks of 16 disparities (GCC vector extensions).
+//
+// Vectors are GCC/Clang vector extensions of 16 x int16 (no intrinsics, no headers): the AVX2
+// clone (HC_VEC) maps them to 256-bit instructions, the baseline clone to pairs of SSE2 ones, ARM
+// to pairs of NEON ones. Vector-typed helpers are always inlined, so no vector crosses a call.
+#pragma GCC optimize("O3")
+// The vector-typed helpers below are internal and always inlined: the ABI of passing 32-byte
+// vectors between functions (what -Wpsabi warns about) never comes into play.
+#pragma GCC diagnostic ignored "-Wpsabi"
+#include "firmware/stereo_kernels.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "firmware/capacity.hpp"
+#include "firmware/front_vec.hpp"
+#include "firmware/shadow.hpp"
+
+namespace hc::fw {
+
+namespace {
+
+typedef std::int16_t VecI16 __attribute__((vector_size(32)));
+typedef std::uint16_t VecU16 __attribute__((vector_size(32)));
+static_assert(sizeof(VecI16) == kLanes * sizeof(std::int16_t));
+constexpr int kMaxBlocks = (hc::cap::kMaxDisparity + kLanes - 1) / kLanes;
+
+#define HC_INL inline __attribute__((always_inline))
+
+HC_INL VecI16 load(const std::int16_t* p) {
+  VecI16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+HC_INL VecU16 load(const std::uint16_t* p) {
+  VecU16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+HC_INL void store(std::int16_t* p, VecI16 v) { std::memcpy(p, &v, sizeof v); }
+HC_INL VecI16 splat(int v) { return VecI16{} + static_cast<std::int16_t>(v); }
+HC_INL VecI16 vmin(VecI16 a, VecI16 b) { return a < b ? a : b; }
+HC_INL VecI16 lanes_from(int base) {
+  return VecI16{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15} + static_cast<std::int16_t>(base);
+}
+// Minimum of all 16 lanes, in every lane (butterfly).
+HC_INL VecI16 hmin(VecI16 v) {
+  v = vmin(v, __builtin_shuffle(v, VecI16{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7}));
+  v = vmin(v, __builtin_shuffle(v, VecI16{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11}));
+  v = vmin(v, __builtin_shuffle(v, VecI16{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13}));
+  v = vmin(v, __builtin_shuffle(v, VecI16{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14}));
+  return v;
+}
+// Lanes moved up by one: lane 0 takes lane 15 of `below`.
+HC_INL VecI16 shift_up(VecI16 below, VecI16 v) {
+  return __builtin_shuffle(below, v, VecI16{15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30});
+}
+
+// NB > 0: blocks known at compile time (kept in registers); NB == 0: nb blocks at run time.
+template <int NB>
+HC_INL void span_impl(const SpanArgs& a, int nb_run) {
+  constexpr int kCap = NB > 0 ? NB : kMaxBlocks;
+  const int nb = NB > 0 ? NB : nb_run;
+  const int dp = a.dp, r = a.r, x0 = a.x0, x1 = a.x1;
+  const VecI16 inv = splat(kInvalidCost), none = splat(-1);
+  VecI16 sum[kCap] = {}, wc[kCap] = {}, wd[kCap] = {}, lane_d[kCap] = {};
+  alignas(32) std::int16_t costs[kCap * kLanes];
+  for (int k = 0; k < nb; ++k) {
+    lane_d[k] = lanes_from(k * kLanes);
+    // Right-to-left window: lane d of block k is right pixel xr = x - k * kLanes - d.
+    wc[k] = load(a.rc - x0 + k * kLanes);
+    wd[k] = load(a.rd - x0 + k * kLanes);
+  }
+  const VecI16 dinv = load(a.dinv_last);
+  const std::int16_t* col = a.col;
+  for (int j = -r; j <= r; ++j) {  // the first window afresh
+    const std::int16_t* c = col + static_cast<std::ptrdiff_t>(x0 + j) * dp;
+    for (int k = 0; k < nb; ++k) sum[k] += load(c + k * kLanes);
+  }
+  for (int x = x0; x <= x1; ++x) {
+    if (x > x0) {
+      const std::int16_t* cin = col + static_cast<std::ptrdiff_t>(x + r) * dp;
+      const std::int16_t* cout = col + static_cast<std::ptrdiff_t>(x - r - 1) * dp;
+      for (int k = 0; k < nb; ++k) sum[k] += load(cin + k * kLanes) - load(cout + k * kLanes);
+      // Right pixel x - dp has seen all its candidates: out of the window, in come x's own.
+      a.rc[-(x - dp)] = wc[nb - 1][kLanes - 1];
+      a.rd[-(x - dp)] = wd[nb - 1][kLanes - 1];
+      for (int k = nb - 1; k >= 1; --k) {
+        wc[k] = shift_up(wc[k - 1], wc[k]);
+        wd[k] = shift_up(wd[k - 1], wd[k]);
+      }
+      wc[0] = shift_up(inv, wc[0]);
+      wd[0] = shift_up(none, wd[0]);
+    }
+    if (a.lm != nullptr && a.lm[x] != kLabelForeground) {
+      a.bd[x] = -1;
+      continue;
+    }
+    VecI16 m[kCap] = {};
+    VecI16 vm = inv;
+    for (int k = 0; k < nb; ++k) {
+      m[k] = sum[k] | load(a.rinv - x + k * kLanes);
+      if (k == nb - 1) m[k] |= dinv;
+      const VecI16 lt = m[k] < wc[k];
+      wc[k] = lt ? m[k] : wc[k];
+      wd[k] = lt ? lane_d[k] : wd[k];
+      vm = vmin(vm, m[k]);
+    }
+    vm = hmin(vm);
+    const int c0 = vm[0];
+    if (c0 == kInvalidCost) {
+      a.bd[x] = -1;
+      continue;
+    }
+    // Winner: the smallest disparity with the minimum cost.
+    VecI16 vi = inv;
+    for (int k = 0; k < nb; ++k) vi = vmin(vi, m[k] == vm ? lane_d[k] : inv);
+    const int best = hmin(vi)[0];
+    // Best cost more than one disparity away from the winner.
+    const VecU16 three = VecU16{} + 3;
+    VecI16 vs = inv;
+    for (int k = 0; k < nb; ++k) {
+      const VecU16 off = reinterpret_cast<VecU16>(lane_d[k] - static_cast<std::int16_t>(best - 1));
+      vs = vmin(vs, off < three ? inv : m[k]);
+    }
+    const int sc = hmin(vs)[0];
+    if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
+      a.bd[x] = -1;
+      continue;
+    }
+    int q4 = best * 16;
+    if (best > 0 && best < a.nd - 1) {
+      for (int k = 0; k < nb; ++k) store(costs + k * kLanes, m[k]);
+      const int cm = costs[best - 1], cp = costs[best + 1];
+      if (cm != kInvalidCost && cp != kInvalidCost) {
+        const int den = cm - 2 * c0 + cp;
+        const int num = 8 * (cm - cp);
+        if (den > 0) q4 += std::clamp((num + (num >= 0 ? den / 2 : -den / 2)) / den, -8, 8);
+      }
+    }
+    a.out[x] = static_cast<std::uint16_t>(best == 0 ? 0 : std::max(q4, 1));
+    a.bd[x] = static_cast<std::int16_t>(best);
+  }
+  for (int k = 0; k < nb; ++k) {
+    store(a.rc - x1 + k * kLanes, wc[k]);
+    store(a.rd - x1 + k * kLanes, wd[k]);
+  }
+}
+
+HC_VEC void span_1(const SpanArgs& a) { span_impl<1>(a, 1); }
+HC_VEC void span_2(const SpanArgs& a) { span_impl<2>(a, 2); }
+HC_VEC void span_3(const SpanArgs& a) { span_impl<3>(a, 3); }
+HC_VEC void span_4(const SpanArgs& a) { span_impl<4>(a, 4); }
+HC_VEC void span_n(const SpanArgs& a, int nb) { span_impl<0>(a, nb); }
+
+}  // namespace
+
+HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr, std::int16_t* __restrict out,
+                         int a, int b, int nb) {
+  const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(nb) * kLanes;
+  for (int x = a; x <= b; ++x) {
+    const VecU16 c = VecU16{} + cl[x];
+    const std::uint16_t* p = rr - x;
+    std::int16_t* o = out + x * dp;
+    for (int k = 0; k < nb; ++k) {
+      VecU16 v = load(p + k * kLanes) ^ c;
+      v = v - ((v >> 1) & 0x5555);
+      v = (v & 0x3333) + ((v >> 2) & 0x3333);
+      v = (v + (v >> 4)) & 0x0F0F;
+      v = (v + (v >> 8)) & 0x1F;
+      store(o + k * kLanes, reinterpret_cast<VecI16>(v));
+    }
+  }
+}
+
+HC_VEC void col_slide(std::int16_t* __restrict col, const std::int16_t* __restrict in, const std::int16_t* __restrict out,
+                      std::ptrdiff_t n) {
+  for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = static_cast<std::int16_t>(col[i] + in[i] - out[i]);
+}
+
+HC_VEC void col_fresh(std::int16_t* __restrict col, const std::int16_t* const* rows, int n_rows, std::ptrdiff_t off,
+                      std::ptrdiff_t n) {
+  const std::int16_t* __restrict r0 = rows[0] + off;
+  for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = r0[i];
+  for (int k = 1; k < n_rows; ++k) {
+    const std::int16_t* __restrict rk = rows[k] + off;
+    for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = static_cast<std::int16_t>(col[i] + rk[i]);
+  }
+}
+
+void match_span(const SpanArgs& a, int nb) {
+  switch (nb) {
+    case 1: span_1(a); break;
+    case 2: span_2(a); break;
+    case 3: span_3(a); break;
+    case 4: span_4(a); break;
+    default: span_n(a, nb); break;
+  }
+}
+
+}  // namespace hc::fw
