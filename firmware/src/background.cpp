@@ -95,7 +95,7 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
   }
 }
 
-// Pass C: per sample update; fs[i] = 1 where the sample's pixel is foreground.
+// Pass C: per sample update; fs[i] != 0 where the sample's pixel is foreground.
 HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
                        std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
   const int hb = (1 << sb) >> 1, hf = (1 << sf) >> 1;
@@ -111,18 +111,32 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
   }
 }
 
-// Pass B: a pixel is foreground when any channel is; returns the row's foreground pixels.
-template <int C>
-int combine_row(const std::uint8_t* __restrict f, std::uint8_t* __restrict fs, std::uint8_t* __restrict mask, int w) {
+// Pass B: a pixel is foreground when any channel is (mask 255); returns the row's foreground pixels.
+// With three channels the loads are a stride-3 group: still vectorised (shuffles), no branches.
+HC_VEC int combine_row3(const std::uint8_t* __restrict f, std::uint8_t* __restrict mask, int w) {
   int count = 0;
   for (int x = 0; x < w; ++x) {
-    std::uint8_t pf = 0;
-    for (int c = 0; c < C; ++c) pf = static_cast<std::uint8_t>(pf | f[x * C + c]);
-    for (int c = 0; c < C; ++c) fs[x * C + c] = pf;
+    const int pf = f[3 * x] | f[3 * x + 1] | f[3 * x + 2];
     mask[x] = pf ? kLabelForeground : kLabelBackground;
     count += pf;
   }
   return count;
+}
+HC_VEC int combine_row1(const std::uint8_t* __restrict f, std::uint8_t* __restrict mask, int w) {
+  int count = 0;
+  for (int x = 0; x < w; ++x) {
+    mask[x] = f[x] ? kLabelForeground : kLabelBackground;
+    count += f[x];
+  }
+  return count;
+}
+// The pixel's class for each of its three samples (fs[i] != 0: foreground).
+HC_VEC void expand_row3(const std::uint8_t* __restrict mask, std::uint8_t* __restrict fs, int w) {
+  for (int x = 0; x < w; ++x) {
+    fs[3 * x] = mask[x];
+    fs[3 * x + 1] = mask[x];
+    fs[3 * x + 2] = mask[x];
+  }
 }
 
 }  // namespace
@@ -158,10 +172,15 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
     const std::uint8_t* in = frame.row(y);
     exceed_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
-    count += static_cast<std::uint32_t>(s.c == 3 ? combine_row<3>(f, fs, fg_mask.row(y), s.w)
-                                                 : combine_row<1>(f, fs, fg_mask.row(y), s.w));
-    update_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, fs, rowlen, p.rate_shift_bg,
-               p.rate_shift_fg);
+    std::uint8_t* mask = fg_mask.row(y);
+    if (s.c == 3) {
+      count += static_cast<std::uint32_t>(combine_row3(f, mask, s.w));
+      expand_row3(mask, fs, s.w);
+    } else {
+      count += static_cast<std::uint32_t>(combine_row1(f, mask, s.w));
+    }
+    update_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
+               p.rate_shift_bg, p.rate_shift_fg);
   }
   s.fg_px = count;
   // A global change (gain step, lights switched): most pixels foreground at once for a few frames.

@@ -118,23 +118,25 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
 namespace {
 
 // Census of grey row y over columns [x0, x1] into out[x]. Neighbours outside the image are clamped.
-void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, std::uint16_t* __restrict out) {
+HC_VEC void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, std::uint16_t* __restrict out) {
   const int w = g.width, h = g.height;
   const std::uint8_t* rows[4];
   static constexpr int kOff[4] = {-3, -1, 1, 3};
   for (int i = 0; i < 4; ++i) rows[i] = g.row(std::clamp(y + kOff[i], 0, h - 1));
-  const std::uint8_t* c = g.row(y);
+  const std::uint8_t* __restrict c = g.row(y);
+  const std::uint8_t* __restrict r0 = rows[0];
+  const std::uint8_t* __restrict r1 = rows[1];
+  const std::uint8_t* __restrict r2 = rows[2];
+  const std::uint8_t* __restrict r3 = rows[3];
   const int ix0 = std::max(x0, kCensusRadius), ix1 = std::min(x1, w - 1 - kCensusRadius);
-  for (int x = ix0; x <= ix1; ++x) out[x] = 0;
-  int bit = 0;
-  for (int i = 0; i < 4; ++i) {
-    const std::uint8_t* __restrict rr = rows[i];
-    for (int j = 0; j < 4; ++j, ++bit) {
-      const std::uint8_t* __restrict rs = rr + kOff[j];
-      for (int x = ix0; x <= ix1; ++x)
-        out[x] = static_cast<std::uint16_t>(out[x] | (static_cast<std::uint16_t>(rs[x] < c[x]) << bit));
-    }
-  }
+  // One pass, all 16 comparisons per pixel (bit 4 i + j: row offset i, column offset j).
+  const auto row4 = [c](const std::uint8_t* __restrict rr, int x, int shift) {
+    return static_cast<std::uint16_t>(((rr[x - 3] < c[x]) | (rr[x - 1] < c[x]) << 1 | (rr[x + 1] < c[x]) << 2 |
+                                       (rr[x + 3] < c[x]) << 3)
+                                      << shift);
+  };
+  for (int x = ix0; x <= ix1; ++x)
+    out[x] = static_cast<std::uint16_t>(row4(r0, x, 0) | row4(r1, x, 4) | row4(r2, x, 8) | row4(r3, x, 12));
   // Border columns (clamped neighbours).
   for (int x = x0; x <= x1; ++x) {
     if (x >= ix0 && x <= ix1) continue;
@@ -176,22 +178,6 @@ void for_each_run(const std::uint64_t* m, int nw, F&& f) {
     f(a, e - 1);
     x = e;
   }
-}
-
-// Extent [lo, hi] of set bits (lo > hi when none).
-void mask_extent(const std::uint64_t* m, int nw, int& lo, int& hi) {
-  lo = nw * kWordBits;
-  hi = -1;
-  for (int wi = 0; wi < nw; ++wi)
-    if (m[wi] != 0) {
-      lo = wi * kWordBits + __builtin_ctzll(m[wi]);
-      break;
-    }
-  for (int wi = nw - 1; wi >= 0; --wi)
-    if (m[wi] != 0) {
-      hi = wi * kWordBits + kWordBits - 1 - __builtin_clzll(m[wi]);
-      break;
-    }
 }
 
 // Foreground runs of a left mask row within [lo, hi]; runs closer than kMergeGap are one span.
@@ -285,15 +271,27 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
       const std::uint64_t* n = s.need_row(y);
       for (int wi = 0; wi < nw; ++wi) v[wi] |= n[wi];
     }
-    int lo, hi;
-    mask_extent(v, nw, lo, hi);
-    if (hi < lo) continue;
-    census_row(left, yy, lo, hi, s.cl(yy));
-    const int rlo = std::max(0, lo - dp + 1);
+    // Right: the runs extended dp - 1 to the left, overlapping ones merged.
     std::uint16_t* tmp = s.census_tmp.get();
-    census_row(right, yy, rlo, hi, tmp);
     std::uint16_t* rr = s.crr(yy) + (w - 1);
-    for (int x = rlo; x <= hi; ++x) rr[-x] = tmp[x];
+    int ra = 0, rb = -1;
+    const auto right_census = [&]() {
+      if (rb < ra) return;
+      census_row(right, yy, ra, rb, tmp);
+      for (int x = ra; x <= rb; ++x) rr[-x] = tmp[x];
+    };
+    for_each_run(v, nw, [&](int a, int b) {
+      census_row(left, yy, a, b, s.cl(yy));
+      const int a2 = std::max(0, a - dp + 1);
+      if (rb >= ra && a2 <= rb + 1) {
+        rb = b;
+      } else {
+        right_census();
+        ra = a2;
+        rb = b;
+      }
+    });
+    right_census();
   }
 
   const auto hamming = [&](int yy) {
