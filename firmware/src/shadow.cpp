@@ -2,6 +2,7 @@
 #pragma GCC optimize("O3")
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <new>
 
@@ -17,6 +18,51 @@ constexpr int kMaxSum = 3 * 255;
 constexpr int kPsiGain = 4;
 constexpr int kLambdaGain = 8;
 constexpr int kTermCap_q8 = 4 * 256;        // Psi, Lambda saturate here
+
+// First / last x of a label row equal to kLabelForeground (w / -1 when none), eight per step.
+bool any_foreground(std::uint64_t v) {
+  const std::uint64_t t = ~v;  // a foreground byte (0xFF) is a zero byte here
+  return ((t - 0x0101010101010101ull) & ~t & 0x8080808080808080ull) != 0;
+}
+int first_foreground(const std::uint8_t* lab, int w) {
+  int x = 0;
+  for (std::uint64_t v = 0; x + 8 <= w; x += 8) {
+    std::memcpy(&v, lab + x, sizeof v);
+    if (any_foreground(v)) break;
+  }
+  for (; x < w; ++x)
+    if (lab[x] == kLabelForeground) return x;
+  return w;
+}
+int last_foreground(const std::uint8_t* lab, int lo, int w) {
+  int x = w - 1;
+  for (std::uint64_t v = 0; x - 7 >= lo; x -= 8) {
+    std::memcpy(&v, lab + x - 7, sizeof v);
+    if (any_foreground(v)) break;
+  }
+  for (; x >= lo; --x)
+    if (lab[x] == kLabelForeground) return x;
+  return -1;
+}
+// Calls f(x) for each x in [lo, hi] whose label is kLabelForeground, skipping eight labels at a
+// time where none is; the labels of a word are read before f runs (f may relabel x).
+template <typename F>
+void for_each_foreground(const std::uint8_t* lab, int lo, int hi, F&& f) {
+  int x = lo;
+  for (std::uint64_t v = 0; x + 8 <= hi + 1; x += 8) {
+    std::memcpy(&v, lab + x, sizeof v);
+    if (!any_foreground(v)) continue;
+    for (int k = 0; k < 8; ++k)
+      if (((v >> (8 * k)) & 0xFF) == kLabelForeground) f(x + k);
+  }
+  for (; x <= hi; ++x)
+    if (lab[x] == kLabelForeground) f(x);
+}
+
+// th[x] = kThetaInf where the label is not foreground (branch-free: vectorises).
+void theta_inf_outside(const std::uint8_t* __restrict lab, std::uint16_t* __restrict th, int n) {
+  for (int x = 0; x < n; ++x) th[x] = lab[x] == kLabelForeground ? th[x] : kThetaInf;
+}
 }  // namespace
 
 struct ShadowDetector::State {
@@ -26,6 +72,8 @@ struct ShadowDetector::State {
   std::uint32_t recip_q16[kMaxSum + 1] = {};       // 65536 / s, s >= 1
   std::unique_ptr<std::uint16_t[]> ratio_q8;       // w x h, kNoRatio where not foreground
   std::unique_ptr<std::uint16_t[]> theta_q8;       // w x h, previous theta, kThetaInf = infinity
+  std::unique_ptr<std::int16_t[]> fg_lo, fg_hi;    // h: x extent of the row's foreground this frame
+  std::unique_ptr<bool[]> theta_all_inf;           // h: the row's theta is infinite everywhere
 };
 
 ShadowDetector::ShadowDetector() = default;
@@ -44,8 +92,12 @@ bool ShadowDetector::init(int width, int height, int channels, const ShadowParam
   const std::size_t n = static_cast<std::size_t>(width) * height;
   s->ratio_q8.reset(new (std::nothrow) std::uint16_t[n]);
   s->theta_q8.reset(new (std::nothrow) std::uint16_t[n]);
-  if (!s->ratio_q8 || !s->theta_q8) return false;
+  s->fg_lo.reset(new (std::nothrow) std::int16_t[height]);
+  s->fg_hi.reset(new (std::nothrow) std::int16_t[height]);
+  s->theta_all_inf.reset(new (std::nothrow) bool[height]);
+  if (!s->ratio_q8 || !s->theta_q8 || !s->fg_lo || !s->fg_hi || !s->theta_all_inf) return false;
   std::fill(s->theta_q8.get(), s->theta_q8.get() + n, kThetaInf);
+  std::fill(s->theta_all_inf.get(), s->theta_all_inf.get() + height, true);
   for (int i = 1; i <= kMaxSum; ++i) s->recip_q16[i] = 65536u / static_cast<std::uint32_t>(i);
   s->w = width;
   s->h = height;
@@ -67,17 +119,22 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
   const int w = s.w, h = s.h, C = s.c;
   const std::uint32_t* recip = s.recip_q16;
 
-  // Pass 1: luminance ratio of every foreground pixel (needed for its neighbours' Psi).
+  // Pass 1: luminance ratio of every foreground pixel (needed for its neighbours' Psi); only
+  // within the row's foreground extent, kNoRatio elsewhere.
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* __restrict lab = labels.row(y);
     const std::uint8_t* __restrict in = frame.row(y);
     const std::uint8_t* __restrict bg = background.row(y);
     std::uint16_t* __restrict rat = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      if (lab[x] != kLabelForeground) {
-        rat[x] = kNoRatio;
-        continue;
-      }
+    const int lo = first_foreground(lab, w), hi = last_foreground(lab, lo, w);
+    s.fg_lo[y] = static_cast<std::int16_t>(lo);
+    s.fg_hi[y] = static_cast<std::int16_t>(hi);
+    if (hi < lo) {
+      std::fill(rat, rat + w, kNoRatio);
+      continue;
+    }
+    std::fill(rat, rat + w, kNoRatio);
+    for_each_foreground(lab, lo, hi, [&](int x) {
       int si = 0, sb = 0;
       for (int c = 0; c < C; ++c) {
         si += in[x * C + c];
@@ -85,7 +142,7 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
       }
       const std::uint32_t r = sb == 0 ? 0xFFFEu : std::min<std::uint32_t>((si * recip[sb] + 128) >> 8, 0xFFFEu);
       rat[x] = static_cast<std::uint16_t>(r);
-    }
+    });
   }
 
   // Pass 2: Eq. (1) at each foreground pixel.
@@ -98,27 +155,52 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
     const std::uint8_t* __restrict bg = background.row(y);
     const std::uint16_t* rat = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(y) * w;
     std::uint16_t* __restrict th = s.theta_q8.get() + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
+    const int lo = s.fg_lo[y], hi = s.fg_hi[y];
+    if (hi < lo) {  // no foreground: theta is infinite on the whole row
+      if (!s.theta_all_inf[y]) std::fill(th, th + w, kThetaInf);
+      s.theta_all_inf[y] = true;
+      continue;
+    }
+    s.theta_all_inf[y] = false;
+    std::fill(th, th + lo, kThetaInf);
+    std::fill(th + hi + 1, th + w, kThetaInf);
+    theta_inf_outside(lab + lo, th + lo, hi - lo + 1);
+    const bool inner_row = y > 0 && y < h - 1;
+    for_each_foreground(lab, lo, hi, [&](int x) {
       const int r = rat[x];
-      if (r == kNoRatio) {
-        th[x] = kThetaInf;
-        continue;
-      }
       if (r < s.min_ratio_q8 || r >= p.max_ratio_q8) {
         th[x] = kThetaInf;
-        continue;
+        return;
       }
       // Psi: ratio constancy among foreground neighbours.
       int sum = 0, n = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int yy = y + dy;
-        if (yy < 0 || yy >= h) continue;
-        const std::uint16_t* rr = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(yy) * w;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = x + dx;
-          if ((dx == 0 && dy == 0) || xx < 0 || xx >= w || rr[xx] == kNoRatio) continue;
-          sum += std::abs(static_cast<int>(rr[xx]) - r);
-          ++n;
+      if (inner_row && x > 0 && x < w - 1) {
+        const auto add = [&](int v) {
+          const int valid = v != kNoRatio;
+          sum += valid ? std::abs(v - r) : 0;
+          n += valid;
+        };
+        const std::uint16_t* up = rat - w;
+        const std::uint16_t* dn = rat + w;
+        add(up[x - 1]);
+        add(up[x]);
+        add(up[x + 1]);
+        add(rat[x - 1]);
+        add(rat[x + 1]);
+        add(dn[x - 1]);
+        add(dn[x]);
+        add(dn[x + 1]);
+      } else {
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int yy = y + dy;
+          if (yy < 0 || yy >= h) continue;
+          const std::uint16_t* rr = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(yy) * w;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = x + dx;
+            if ((dx == 0 && dy == 0) || xx < 0 || xx >= w || rr[xx] == kNoRatio) continue;
+            sum += std::abs(static_cast<int>(rr[xx]) - r);
+            ++n;
+          }
         }
       }
       const int psi = n > 0 ? std::min(kPsiGain * sum / n, kTermCap_q8) : 0;
@@ -148,7 +230,7 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
       theta = std::min(theta, 0xFFFE);
       th[x] = static_cast<std::uint16_t>(theta);
       if (theta < p.threshold_q8) lab[x] = kLabelShadow;
-    }
+    });
   }
 }
 
