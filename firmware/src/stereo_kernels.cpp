@@ -43,14 +43,23 @@ HC_INL VecI16 vmin(VecI16 a, VecI16 b) { return a < b ? a : b; }
 HC_INL VecI16 lanes_from(int base) {
   return VecI16{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15} + static_cast<std::int16_t>(base);
 }
+HC_INL VecU16 vmin(VecU16 a, VecU16 b) { return a < b ? a : b; }
 // Minimum of all 16 lanes, in every lane (butterfly).
-HC_INL VecI16 hmin(VecI16 v) {
+template <typename V>
+HC_INL V hmin(V v) {
   v = vmin(v, __builtin_shuffle(v, VecI16{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7}));
   v = vmin(v, __builtin_shuffle(v, VecI16{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11}));
   v = vmin(v, __builtin_shuffle(v, VecI16{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13}));
   v = vmin(v, __builtin_shuffle(v, VecI16{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14}));
   return v;
 }
+
+// With at most 64 disparities a cost and its disparity fit one 16-bit key, cost << 6 | d, costs
+// saturated at kKeyCostCap (invalid: 0xFFFF): one unsigned minimum gives the winner and, ties to
+// the smaller disparity, its cost — exact unless the cost reaches the cap (then the caller redoes
+// the pixel with separate value / index minima).
+constexpr int kKeyDispBits = 6;
+constexpr int kKeyCostCap = (0xFFFF >> kKeyDispBits) - 1;  // 1022: the largest key stays below 0xFFFF
 // Lanes moved up by one: lane 0 takes lane 15 of `below`.
 HC_INL VecI16 shift_up(VecI16 below, VecI16 v) {
   return __builtin_shuffle(below, v, VecI16{15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30});
@@ -106,24 +115,52 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       wd[k] = lt ? lane_d[k] : wd[k];
       vm = vmin(vm, m[k]);
     }
-    vm = hmin(vm);
-    const int c0 = vm[0];
-    if (c0 == kInvalidCost) {
-      a.bd[x] = -1;
-      continue;
-    }
-    // Winner: the smallest disparity with the minimum cost.
-    VecI16 vi = inv;
-    for (int k = 0; k < nb; ++k) vi = vmin(vi, m[k] == vm ? lane_d[k] : inv);
-    const int best = hmin(vi)[0];
-    // Best cost more than one disparity away from the winner.
+    int c0 = kInvalidCost, best = -1, sc = kInvalidCost;
+    bool exact = false;
     const VecU16 three = VecU16{} + 3;
-    VecI16 vs = inv;
-    for (int k = 0; k < nb; ++k) {
-      const VecU16 off = reinterpret_cast<VecU16>(lane_d[k] - static_cast<std::int16_t>(best - 1));
-      vs = vmin(vs, off < three ? inv : m[k]);
+    if constexpr (NB > 0 && NB * kLanes <= (1 << kKeyDispBits)) {
+      const VecU16 no_key = VecU16{} + 0xFFFF;
+      VecU16 key[kCap] = {}, vk = no_key;
+      for (int k = 0; k < nb; ++k) {
+        const VecI16 sat = vmin(m[k], splat(kKeyCostCap));
+        key[k] = reinterpret_cast<VecU16>((sat << kKeyDispBits) | lane_d[k]) | reinterpret_cast<VecU16>(m[k] == inv);
+        vk = vmin(vk, key[k]);
+      }
+      const int k0 = hmin(vk)[0];
+      if (k0 == 0xFFFF) {
+        a.bd[x] = -1;
+        continue;
+      }
+      best = k0 & ((1 << kKeyDispBits) - 1);
+      c0 = k0 >> kKeyDispBits;
+      VecU16 vs = no_key;
+      for (int k = 0; k < nb; ++k) {
+        const VecU16 off = reinterpret_cast<VecU16>(lane_d[k] - static_cast<std::int16_t>(best - 1));
+        vs = vmin(vs, off < three ? no_key : key[k]);
+      }
+      const int ks = hmin(vs)[0];
+      sc = ks == 0xFFFF ? kInvalidCost : ks >> kKeyDispBits;
+      exact = c0 < kKeyCostCap && sc < kKeyCostCap;
     }
-    const int sc = hmin(vs)[0];
+    if (!exact) {
+      vm = hmin(vm);
+      c0 = vm[0];
+      if (c0 == kInvalidCost) {
+        a.bd[x] = -1;
+        continue;
+      }
+      // Winner: the smallest disparity with the minimum cost.
+      VecI16 vi = inv;
+      for (int k = 0; k < nb; ++k) vi = vmin(vi, m[k] == vm ? lane_d[k] : inv);
+      best = hmin(vi)[0];
+      // Best cost more than one disparity away from the winner.
+      VecI16 vs = inv;
+      for (int k = 0; k < nb; ++k) {
+        const VecU16 off = reinterpret_cast<VecU16>(lane_d[k] - static_cast<std::int16_t>(best - 1));
+        vs = vmin(vs, off < three ? inv : m[k]);
+      }
+      sc = hmin(vs)[0];
+    }
     if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
       a.bd[x] = -1;
       continue;
