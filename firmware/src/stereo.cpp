@@ -24,6 +24,7 @@
 
 #include "firmware/capacity.hpp"
 #include "firmware/front_vec.hpp"
+#include "firmware/mask_scan.hpp"
 #include "firmware/shadow.hpp"
 #include "firmware/stereo.hpp"
 #include "firmware/stereo_kernels.hpp"
@@ -189,10 +190,10 @@ int find_spans(const std::uint8_t* lm, int lo, int hi, std::int16_t* runs) {
   }
   int n_runs = 0;
   for (int x = lo; x <= hi;) {
-    while (x <= hi && lm[x] != kLabelForeground) ++x;
+    x = first_foreground(lm, x, hi);
     if (x > hi) break;
     const int x0 = x;
-    while (x <= hi && lm[x] == kLabelForeground) ++x;
+    x = first_not_foreground(lm, x, hi);
     if (n_runs > 0 && x0 - runs[2 * n_runs - 1] <= kMergeGap) {
       runs[2 * n_runs - 1] = static_cast<std::int16_t>(x - 1);
     } else {
@@ -202,6 +203,15 @@ int find_spans(const std::uint8_t* lm, int lo, int hi, std::int16_t* runs) {
     }
   }
   return n_runs;
+}
+
+// rinv[-xr] = 0 where right pixel xr is foreground (or there is no right mask), else kInvalidCost.
+HC_VEC void right_candidates(const std::uint8_t* __restrict rm, std::int16_t* __restrict rinv, int xr0, int xr1) {
+  if (rm == nullptr) {
+    for (int xr = xr0; xr <= xr1; ++xr) rinv[-xr] = 0;
+    return;
+  }
+  for (int xr = xr0; xr <= xr1; ++xr) rinv[-xr] = rm[xr] == kLabelForeground ? 0 : kInvalidCost;
 }
 
 }  // namespace
@@ -235,16 +245,9 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
         hi = xmax_match;
       } else {
         const std::uint8_t* m = left_mask.row(y);
-        for (int x = xmin_match; x <= xmax_match; ++x)
-          if (m[x] == kLabelForeground) {
-            lo = x;
-            break;
-          }
-        for (int x = xmax_match; x >= lo; --x)
-          if (m[x] == kLabelForeground) {
-            hi = x;
-            break;
-          }
+        lo = first_foreground(m, xmin_match, xmax_match);
+        hi = lo > xmax_match ? -1 : last_foreground(m, lo, xmax_match);
+        if (hi < 0) lo = w;
       }
     }
     s.row_lo[y] = static_cast<std::int16_t>(lo);
@@ -350,12 +353,11 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     // 4. Which right pixels xr = x - d a foreground pixel of this row can match (-xr indexed).
     const int n_runs = find_spans(lm, lo, hi, runs);
     const int xr_lo = lo - dp + 1, xr_hi = hi;
-    for (int xr = xr_lo; xr <= xr_hi; ++xr) {
-      const bool ok = xr >= r && (rm == nullptr || rm[xr] == kLabelForeground);
-      rinv[-xr] = ok ? 0 : kInvalidCost;
-      rc[-xr] = kInvalidCost;
-      rd[-xr] = -1;
-    }
+    std::fill(rc - xr_hi, rc - xr_lo + 1, kInvalidCost);
+    std::fill(rd - xr_hi, rd - xr_lo + 1, static_cast<std::int16_t>(-1));
+    const int xr_ok = std::max(xr_lo, r);  // the right window must lie inside the image
+    std::fill(rinv - (xr_ok - 1), rinv - xr_lo + 1, kInvalidCost);
+    if (xr_ok <= xr_hi) right_candidates(rm, rinv, xr_ok, xr_hi);
 
     // 5. Window sums, winner, second best, sub-pixel and the right-to-left winner per span.
     std::uint16_t* out = disparity_q4.row(y);
