@@ -130,6 +130,12 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
       const int dv = d[x];
       if (dv == 0) {
         lab[x] = 0;
+        // Skip four pixels without disparity at a time.
+        for (std::uint64_t v = 0; x + 4 <= hi; x += 4) {
+          std::memcpy(&v, d + x + 1, sizeof v);
+          if (v != 0) break;
+          lab[x + 1] = lab[x + 2] = lab[x + 3] = lab[x + 4] = 0;
+        }
         continue;
       }
       std::int32_t l = 0;
@@ -198,15 +204,27 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
     const std::uint16_t* d = disp.row(y);
     const std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
     for (int x = s.row_lo[y]; x <= s.row_hi[y]; ++x) {
-      if (lab[x] == 0) continue;
-      const int r = s.region_of[lab[x]];
+      const std::int32_t l = lab[x];
+      if (l == 0) {  // no disparity means no label: skip four such pixels at a time
+        for (std::uint64_t v = 0; x + 4 <= s.row_hi[y]; x += 4) {
+          std::memcpy(&v, d + x + 1, sizeof v);
+          if (v != 0) break;
+        }
+        continue;
+      }
+      const int r = s.region_of[l];
       if (r < 0) continue;
+      // A run of pixels with the same label is added at once (same sums, fewer memory updates).
+      const int x0 = x;
+      std::int64_t sd = d[x];
+      while (x < s.row_hi[y] && lab[x + 1] == l) sd += d[++x];
+      const int n = x - x0 + 1;
       Region& g = out[r];
-      ++g.n_px;
-      s.sum_u[r] += x;
-      s.sum_v[r] += y;
-      s.sum_d[r] += d[x];
-      g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x));
+      g.n_px += n;
+      s.sum_u[r] += static_cast<std::int64_t>(x0 + x) * n / 2;
+      s.sum_v[r] += static_cast<std::int64_t>(y) * n;
+      s.sum_d[r] += sd;
+      g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x0));
       g.max_u = std::max<std::int16_t>(g.max_u, static_cast<std::int16_t>(x));
       g.min_v = std::min<std::int16_t>(g.min_v, static_cast<std::int16_t>(y));
       g.max_v = std::max<std::int16_t>(g.max_v, static_cast<std::int16_t>(y));
