@@ -57,6 +57,8 @@ struct StereoMatcher::State {
   std::unique_ptr<std::int16_t[]> rinv;        // w + dp: kInvalidCost where right pixel xr cannot match, [w - 1 - xr]
   std::unique_ptr<std::int16_t[]> dinv;        // dp: kInvalidCost for padding lanes d >= max_disparity
   std::unique_ptr<std::int16_t[]> rbest_c, rbest_d;  // w + dp: right-to-left winner, [w - 1 - xr]
+  std::unique_ptr<std::uint16_t[]> rbest_key;   // w + dp: the same as keys (at most 64 disparities)
+  std::unique_ptr<std::int16_t[]> agg_row;      // w * dp: the row's aggregated costs (at most 64 disparities)
   std::unique_ptr<std::int16_t[]> best_d;      // w: winner of the row's pixels, -1 none / rejected
   std::unique_ptr<std::int16_t[]> runs;        // w + 2: [start, end] pairs of the row's spans
 
@@ -105,10 +107,12 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->dinv.reset(new (std::nothrow) std::int16_t[s->dp]);
   s->rbest_c.reset(new (std::nothrow) std::int16_t[wpd]);
   s->rbest_d.reset(new (std::nothrow) std::int16_t[wpd]);
+  s->rbest_key.reset(new (std::nothrow) std::uint16_t[wpd]);
+  s->agg_row.reset(new (std::nothrow) std::int16_t[wd]());
   s->best_d.reset(new (std::nothrow) std::int16_t[width]);
   s->runs.reset(new (std::nothrow) std::int16_t[static_cast<std::size_t>(width) + 2]);
   if (!s->census_l || !s->census_rr || !s->census_tmp || !s->hring || !s->colsum || !s->colsum_row || !s->need ||
-      !s->vneed || !s->row_lo || !s->row_hi || !s->rinv || !s->dinv || !s->rbest_c || !s->rbest_d || !s->best_d ||
+      !s->vneed || !s->row_lo || !s->row_hi || !s->rinv || !s->dinv || !s->rbest_c || !s->rbest_d || !s->rbest_key || !s->agg_row || !s->best_d ||
       !s->runs)
     return false;
   for (int d = 0; d < s->dp; ++d) s->dinv[d] = d < p.max_disparity ? 0 : kInvalidCost;
@@ -311,6 +315,9 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   std::int16_t* rinv = s.rinv.get() + (w - 1);  // rinv[-xr]
   std::int16_t* rc = s.rbest_c.get() + (w - 1);
   std::int16_t* rd = s.rbest_d.get() + (w - 1);
+  std::uint16_t* rk = s.rbest_key.get() + (w - 1);
+  const bool keys = uses_keys(s.nb);
+  const std::int16_t* agg_row = s.agg_row.get();
   const std::int16_t* hrows[2 * kMaxBlockRadius + 1];
 
   SpanArgs a;
@@ -319,6 +326,8 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   a.dinv_last = s.dinv.get() + dp - kLanes;
   a.rc = rc;
   a.rd = rd;
+  a.rk = rk;
+  a.agg_row = s.agg_row.get();
   a.bd = bd;
   a.dp = dp;
   a.r = r;
@@ -353,8 +362,12 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     // 4. Which right pixels xr = x - d a foreground pixel of this row can match (-xr indexed).
     const int n_runs = find_spans(lm, lo, hi, runs);
     const int xr_lo = lo - dp + 1, xr_hi = hi;
-    std::fill(rc - xr_hi, rc - xr_lo + 1, kInvalidCost);
-    std::fill(rd - xr_hi, rd - xr_lo + 1, static_cast<std::int16_t>(-1));
+    if (keys) {
+      std::fill(rk - xr_hi, rk - xr_lo + 1, std::uint16_t{0xFFFF});
+    } else {
+      std::fill(rc - xr_hi, rc - xr_lo + 1, kInvalidCost);
+      std::fill(rd - xr_hi, rd - xr_lo + 1, static_cast<std::int16_t>(-1));
+    }
     const int xr_ok = std::max(xr_lo, r);  // the right window must lie inside the image
     std::fill(rinv - (xr_ok - 1), rinv - xr_lo + 1, kInvalidCost);
     if (xr_ok <= xr_hi) right_candidates(rm, rinv, xr_ok, xr_hi);
@@ -369,13 +382,31 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
       match_span(a, s.nb);
     }
 
-    // 6. Left-right check.
+    // 6. Left-right check. A saturated key: the right pixel's winner again, exactly, from the row's costs.
+    const auto exact_right_best = [&](int xr) {
+      int best_c = kInvalidCost, best = -1;
+      for (int k = 0; k < n_runs; ++k)
+        for (int x = std::max<int>(runs[2 * k], xr); x <= std::min<int>(runs[2 * k + 1], xr + dp - 1); ++x) {
+          if (lm != nullptr && lm[x] != kLabelForeground) continue;
+          const int c = agg_row[static_cast<std::ptrdiff_t>(x) * dp + (x - xr)];
+          if (c < best_c) {
+            best_c = c;
+            best = x - xr;
+          }
+        }
+      return best;
+    };
     const int lr_tol = s.p.lr_tolerance_px;
     for (int k = 0; k < n_runs; ++k)
       for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {
         const int best = bd[x];
         if (best < 0) continue;
-        if (std::abs(rd[-(x - best)] - best) > lr_tol) out[x] = 0;
+        int right_best = rd[-(x - best)];
+        if (keys) {
+          right_best = key_disparity(rk[-(x - best)]);
+          if (right_best == -2) right_best = exact_right_best(x - best);
+        }
+        if (std::abs(right_best - best) > lr_tol) out[x] = 0;
       }
   }
 }

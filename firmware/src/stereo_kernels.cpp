@@ -38,6 +38,7 @@ HC_INL VecU16 load(const std::uint16_t* p) {
   return v;
 }
 HC_INL void store(std::int16_t* p, VecI16 v) { std::memcpy(p, &v, sizeof v); }
+HC_INL void store(std::uint16_t* p, VecU16 v) { std::memcpy(p, &v, sizeof v); }
 HC_INL VecI16 splat(int v) { return VecI16{} + static_cast<std::int16_t>(v); }
 HC_INL VecI16 vmin(VecI16 a, VecI16 b) { return a < b ? a : b; }
 HC_INL VecI16 lanes_from(int base) {
@@ -56,29 +57,37 @@ HC_INL V hmin(V v) {
 
 // With at most 64 disparities a cost and its disparity fit one 16-bit key, cost << 6 | d, costs
 // saturated at kKeyCostCap (invalid: 0xFFFF): one unsigned minimum gives the winner and, ties to
-// the smaller disparity, its cost — exact unless the cost reaches the cap (then the caller redoes
-// the pixel with separate value / index minima).
-constexpr int kKeyDispBits = 6;
-constexpr int kKeyCostCap = (0xFFFF >> kKeyDispBits) - 1;  // 1022: the largest key stays below 0xFFFF
+// the smaller disparity, its cost — exact unless the cost reaches the cap (then the pixel is
+// redone with separate value / index minima).
 // Lanes moved up by one: lane 0 takes lane 15 of `below`.
-HC_INL VecI16 shift_up(VecI16 below, VecI16 v) {
+template <typename V>
+HC_INL V shift_up(V below, V v) {
   return __builtin_shuffle(below, v, VecI16{15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30});
 }
 
 // NB > 0: blocks known at compile time (kept in registers); NB == 0: nb blocks at run time.
+// kKeys (at most 64 disparities): the winner searches use (cost, d) keys, and the right-to-left
+// window holds keys too (one vector per block instead of a cost and a disparity vector).
 template <int NB>
 HC_INL void span_impl(const SpanArgs& a, int nb_run) {
+  constexpr bool kKeys = NB > 0 && NB * kLanes <= (1 << kKeyDispBits);
   constexpr int kCap = NB > 0 ? NB : kMaxBlocks;
   const int nb = NB > 0 ? NB : nb_run;
   const int dp = a.dp, r = a.r, x0 = a.x0, x1 = a.x1;
   const VecI16 inv = splat(kInvalidCost), none = splat(-1);
+  const VecU16 no_key = VecU16{} + 0xFFFF, three = VecU16{} + 3;
   VecI16 sum[kCap] = {}, wc[kCap] = {}, wd[kCap] = {}, lane_d[kCap] = {};
+  VecU16 wk[kCap] = {};
   alignas(32) std::int16_t costs[kCap * kLanes];
   for (int k = 0; k < nb; ++k) {
     lane_d[k] = lanes_from(k * kLanes);
     // Right-to-left window: lane d of block k is right pixel xr = x - k * kLanes - d.
-    wc[k] = load(a.rc - x0 + k * kLanes);
-    wd[k] = load(a.rd - x0 + k * kLanes);
+    if constexpr (kKeys) {
+      wk[k] = load(a.rk - x0 + k * kLanes);
+    } else {
+      wc[k] = load(a.rc - x0 + k * kLanes);
+      wd[k] = load(a.rd - x0 + k * kLanes);
+    }
   }
   const VecI16 dinv = load(a.dinv_last);
   const std::int16_t* col = a.col;
@@ -92,14 +101,20 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       const std::int16_t* cout = col + static_cast<std::ptrdiff_t>(x - r - 1) * dp;
       for (int k = 0; k < nb; ++k) sum[k] += load(cin + k * kLanes) - load(cout + k * kLanes);
       // Right pixel x - dp has seen all its candidates: out of the window, in come x's own.
-      a.rc[-(x - dp)] = wc[nb - 1][kLanes - 1];
-      a.rd[-(x - dp)] = wd[nb - 1][kLanes - 1];
-      for (int k = nb - 1; k >= 1; --k) {
-        wc[k] = shift_up(wc[k - 1], wc[k]);
-        wd[k] = shift_up(wd[k - 1], wd[k]);
+      if constexpr (kKeys) {
+        a.rk[-(x - dp)] = wk[nb - 1][kLanes - 1];
+        for (int k = nb - 1; k >= 1; --k) wk[k] = shift_up(wk[k - 1], wk[k]);
+        wk[0] = shift_up(no_key, wk[0]);
+      } else {
+        a.rc[-(x - dp)] = wc[nb - 1][kLanes - 1];
+        a.rd[-(x - dp)] = wd[nb - 1][kLanes - 1];
+        for (int k = nb - 1; k >= 1; --k) {
+          wc[k] = shift_up(wc[k - 1], wc[k]);
+          wd[k] = shift_up(wd[k - 1], wd[k]);
+        }
+        wc[0] = shift_up(inv, wc[0]);
+        wd[0] = shift_up(none, wd[0]);
       }
-      wc[0] = shift_up(inv, wc[0]);
-      wd[0] = shift_up(none, wd[0]);
     }
     if (a.lm != nullptr && a.lm[x] != kLabelForeground) {
       a.bd[x] = -1;
@@ -107,23 +122,19 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
     }
     VecI16 m[kCap] = {};
     VecI16 vm = inv;
-    for (int k = 0; k < nb; ++k) {
-      m[k] = sum[k] | load(a.rinv - x + k * kLanes);
-      if (k == nb - 1) m[k] |= dinv;
-      const VecI16 lt = m[k] < wc[k];
-      wc[k] = lt ? m[k] : wc[k];
-      wd[k] = lt ? lane_d[k] : wd[k];
-      vm = vmin(vm, m[k]);
-    }
     int c0 = kInvalidCost, best = -1, sc = kInvalidCost;
     bool exact = false;
-    const VecU16 three = VecU16{} + 3;
-    if constexpr (NB > 0 && NB * kLanes <= (1 << kKeyDispBits)) {
-      const VecU16 no_key = VecU16{} + 0xFFFF;
+    if constexpr (kKeys) {
       VecU16 key[kCap] = {}, vk = no_key;
+      std::int16_t* keep = a.agg_row + static_cast<std::ptrdiff_t>(x) * dp;
       for (int k = 0; k < nb; ++k) {
+        m[k] = sum[k] | load(a.rinv - x + k * kLanes);
+        if (k == nb - 1) m[k] |= dinv;
+        store(keep + k * kLanes, m[k]);  // for the exact right-to-left winner when a key saturates
+        vm = vmin(vm, m[k]);
         const VecI16 sat = vmin(m[k], splat(kKeyCostCap));
         key[k] = reinterpret_cast<VecU16>((sat << kKeyDispBits) | lane_d[k]) | reinterpret_cast<VecU16>(m[k] == inv);
+        wk[k] = vmin(wk[k], key[k]);
         vk = vmin(vk, key[k]);
       }
       const int k0 = hmin(vk)[0];
@@ -141,6 +152,15 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       const int ks = hmin(vs)[0];
       sc = ks == 0xFFFF ? kInvalidCost : ks >> kKeyDispBits;
       exact = c0 < kKeyCostCap && sc < kKeyCostCap;
+    } else {
+      for (int k = 0; k < nb; ++k) {
+        m[k] = sum[k] | load(a.rinv - x + k * kLanes);
+        if (k == nb - 1) m[k] |= dinv;
+        const VecI16 lt = m[k] < wc[k];
+        wc[k] = lt ? m[k] : wc[k];
+        wd[k] = lt ? lane_d[k] : wd[k];
+        vm = vmin(vm, m[k]);
+      }
     }
     if (!exact) {
       vm = hmin(vm);
@@ -179,8 +199,12 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
     a.bd[x] = static_cast<std::int16_t>(best);
   }
   for (int k = 0; k < nb; ++k) {
-    store(a.rc - x1 + k * kLanes, wc[k]);
-    store(a.rd - x1 + k * kLanes, wd[k]);
+    if constexpr (kKeys) {
+      store(a.rk - x1 + k * kLanes, wk[k]);
+    } else {
+      store(a.rc - x1 + k * kLanes, wc[k]);
+      store(a.rd - x1 + k * kLanes, wd[k]);
+    }
   }
 }
 

@@ -25,13 +25,26 @@ struct SpanArgs {
   const std::int16_t* rinv = nullptr;       // [-xr]: kInvalidCost where right pixel xr cannot match, else 0
   const std::int16_t* dinv_last = nullptr;  // last block: kInvalidCost at the padding lanes d >= nd
   const std::uint8_t* lm = nullptr;         // left mask row (255 = foreground), nullptr = all foreground
-  std::int16_t* rc = nullptr;               // [-xr]: right-to-left best cost
-  std::int16_t* rd = nullptr;               // [-xr]: its disparity, -1 none
+  std::int16_t* rc = nullptr;               // [-xr]: right-to-left best cost (more than 64 disparities)
+  std::int16_t* rd = nullptr;               // [-xr]: its disparity, -1 none (more than 64 disparities)
+  std::uint16_t* rk = nullptr;              // [-xr]: right-to-left best key (at most 64 disparities)
+  std::int16_t* agg_row = nullptr;          // [x * dp + d]: the row's costs (at most 64 disparities)
   std::int16_t* bd = nullptr;               // [x]
   std::uint16_t* out = nullptr;             // [x], disparity x 16
   int dp = 0, r = 0, nd = 0, uniq = 0;
   int x0 = 0, x1 = -1;
 };
 void match_span(const SpanArgs& a, int nb);
+
+// At most 64 disparities (nb <= 4) the right-to-left winner is kept as 16-bit keys (cost << 6 | d,
+// costs saturated at kKeyCostCap; 0xFFFF none): key_disparity() gives its disparity when exact,
+// -2 when the cost saturated (the caller then recomputes it from agg_row).
+inline constexpr int kKeyDispBits = 6;
+inline constexpr int kKeyCostCap = (0xFFFF >> kKeyDispBits) - 1;  // 1022: the largest key stays below 0xFFFF
+inline int key_disparity(std::uint16_t key) {
+  if (key == 0xFFFF) return -1;
+  return (key >> kKeyDispBits) < kKeyCostCap ? (key & ((1 << kKeyDispBits) - 1)) : -2;
+}
+inline bool uses_keys(int nb) { return nb <= 4; }
 
 }  // namespace hc::fw
