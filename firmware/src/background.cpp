@@ -3,6 +3,8 @@
 // Per sample (pixel x channel): background bg_q8 and spread sp_q8 (mean absolute deviation), both in
 // 1/256 grey level, uint16. All integer; one pass over the frame per apply().
 #pragma GCC optimize("O3")
+// 16-sample vectors live only inside always-inlined helpers and HC_VEC kernels (no vector crosses a call).
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
@@ -95,11 +97,52 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
   }
 }
 
-// Pass C: per sample update; fs[i] != 0 where the sample's pixel is foreground.
+typedef std::uint16_t VecU16 __attribute__((vector_size(32)));  // 16 samples (GCC vector extension)
+typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
+constexpr int kVecSamples = 16;
+
+// Rounded shifts of a magnitude D >= 0 in 16 bits, no overflow (the 32-bit forms below add first):
+// up(D) = (D + 2^(s-1)) >> s, down(D) = -((-D + 2^(s-1)) >> s) = (D + 2^(s-1) - 1) >> s (D >= 1).
+inline __attribute__((always_inline)) VecU16 round_up_shift(VecU16 d, int s) {
+  return s == 0 ? d : static_cast<VecU16>(((d >> (s - 1)) + 1) >> 1);
+}
+inline __attribute__((always_inline)) VecU16 round_down_shift(VecU16 d, int s) {
+  return s == 0 ? d : static_cast<VecU16>((((d - 1) >> (s - 1)) + 1) >> 1);
+}
+
+// Pass C: per sample update; fs[i] != 0 where the sample's pixel is foreground. Sixteen samples
+// per step in 16-bit lanes: |I - B| and the steps are computed as magnitudes with a sign (the
+// background never leaves [0, 0xFF00]: each step is at most the distance to I, so no clamp), the
+// tail with the same formula in int.
 HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
                        std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  int i = 0;
+  for (; i + kVecSamples <= n; i += kVecSamples) {
+    VecU8 in8, fs8, b8;
+    VecU16 b0, s0;
+    std::memcpy(&in8, in + i, sizeof in8);
+    std::memcpy(&fs8, fs + i, sizeof fs8);
+    std::memcpy(&b0, bg + i, sizeof b0);
+    std::memcpy(&s0, sp + i, sizeof s0);
+    const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
+    const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(fs8, VecU16) != 0);
+    const VecU16 up = reinterpret_cast<VecU16>(a >= b0);
+    const VecU16 d = up ? a - b0 : b0 - a;  // |I - B|, >= 1 where !up
+    const VecU16 step_b = up ? round_up_shift(d, sb) : round_down_shift(d, sb);
+    const VecU16 step_f = up ? round_up_shift(d, sf) : round_down_shift(d, sf);
+    const VecU16 step = fg ? step_f : step_b;
+    const VecU16 b = up ? b0 + step : b0 - step;
+    b8 = __builtin_convertvector((b + 128) >> 8, VecU8);
+    // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude.
+    const VecU16 grow = reinterpret_cast<VecU16>(d >= s0);
+    const VecU16 s_new = grow ? s0 + ((d - s0) >> sb) : s0 - ((((s0 - d) - 1) >> sb) + 1);
+    const VecU16 s1 = fg ? s0 : s_new;
+    std::memcpy(bg + i, &b, sizeof b);
+    std::memcpy(sp + i, &s1, sizeof s1);
+    std::memcpy(bg8 + i, &b8, sizeof b8);
+  }
   const int hb = (1 << sb) >> 1, hf = (1 << sf) >> 1;
-  for (int i = 0; i < n; ++i) {
+  for (; i < n; ++i) {
     const int diff = (in[i] << 8) - bg[i];
     const int step = fs[i] ? (diff + hf) >> sf : (diff + hb) >> sb;
     const int b = std::clamp(bg[i] + step, 0, 0xFF00);
