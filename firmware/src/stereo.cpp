@@ -51,6 +51,7 @@ struct StereoMatcher::State {
   std::unique_ptr<std::int16_t[]> hring;       // (2r + 2) rows of w * dp: Hamming costs, [x * dp + d]
   std::unique_ptr<std::int16_t[]> colsum;      // w * dp: window column sums of the current row
   std::unique_ptr<int[]> colsum_row;           // w: row the column sum of x belongs to (-2 none)
+  std::unique_ptr<std::uint64_t[]> fgbits;     // h rows of nw: the row's matchable left foreground
   std::unique_ptr<std::uint64_t[]> need;       // h rows of nw: columns the row's windows read
   std::unique_ptr<std::uint64_t[]> vneed;      // h rows of nw: columns some row within r needs
   std::unique_ptr<std::int16_t[]> row_lo, row_hi;  // h: x extent of left foreground per row
@@ -65,6 +66,7 @@ struct StereoMatcher::State {
   std::uint16_t* cl(int y) { return census_l.get() + static_cast<std::ptrdiff_t>(y) * w; }
   std::uint16_t* crr(int y) { return census_rr.get() + static_cast<std::ptrdiff_t>(y) * rstride; }
   std::int16_t* hrow(int y) { return hring.get() + static_cast<std::ptrdiff_t>(y % (2 * r + 2)) * w * dp; }
+  std::uint64_t* fg_row(int y) { return fgbits.get() + static_cast<std::ptrdiff_t>(y) * nw; }
   std::uint64_t* need_row(int y) { return need.get() + static_cast<std::ptrdiff_t>(y) * nw; }
   std::uint64_t* vneed_row(int y) { return vneed.get() + static_cast<std::ptrdiff_t>(y) * nw; }
 };
@@ -99,6 +101,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->hring.reset(new (std::nothrow) std::int16_t[wd * (2 * s->r + 2)]());
   s->colsum.reset(new (std::nothrow) std::int16_t[wd]());
   s->colsum_row.reset(new (std::nothrow) int[width]);
+  s->fgbits.reset(new (std::nothrow) std::uint64_t[masks]());
   s->need.reset(new (std::nothrow) std::uint64_t[masks]());
   s->vneed.reset(new (std::nothrow) std::uint64_t[masks]());
   s->row_lo.reset(new (std::nothrow) std::int16_t[height]);
@@ -111,9 +114,9 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->agg_row.reset(new (std::nothrow) std::int16_t[wd]());
   s->best_d.reset(new (std::nothrow) std::int16_t[width]);
   s->runs.reset(new (std::nothrow) std::int16_t[static_cast<std::size_t>(width) + 2]);
-  if (!s->census_l || !s->census_rr || !s->census_tmp || !s->hring || !s->colsum || !s->colsum_row || !s->need ||
-      !s->vneed || !s->row_lo || !s->row_hi || !s->rinv || !s->dinv || !s->rbest_c || !s->rbest_d || !s->rbest_key || !s->agg_row || !s->best_d ||
-      !s->runs)
+  if (!s->census_l || !s->census_rr || !s->census_tmp || !s->hring || !s->colsum || !s->colsum_row || !s->fgbits ||
+      !s->need || !s->vneed || !s->row_lo || !s->row_hi || !s->rinv || !s->dinv || !s->rbest_c || !s->rbest_d ||
+      !s->rbest_key || !s->agg_row || !s->best_d || !s->runs)
     return false;
   for (int d = 0; d < s->dp; ++d) s->dinv[d] = d < p.max_disparity ? 0 : kInvalidCost;
   s_ = std::move(s);
@@ -185,27 +188,44 @@ void for_each_run(const std::uint64_t* m, int nw, F&& f) {
   }
 }
 
-// Foreground runs of a left mask row within [lo, hi]; runs closer than kMergeGap are one span.
-int find_spans(const std::uint8_t* lm, int lo, int hi, std::int16_t* runs) {
+// Bit k of the result: byte k of the word is kLabelForeground (exact per byte).
+unsigned foreground_bits8(std::uint64_t v) {
+  const std::uint64_t t = ~v;  // a foreground byte is a zero byte here
+  const std::uint64_t z = ~(((t & 0x7F7F7F7F7F7F7F7Full) + 0x7F7F7F7F7F7F7F7Full) | t | 0x7F7F7F7F7F7F7F7Full);
+  return static_cast<unsigned>(((z >> 7) * 0x0102040810204080ull) >> 56);  // the eight 0x80 flags gathered
+}
+
+// Column mask of the left foreground within [lo, hi] (all of it without a mask), eight labels per step.
+void foreground_mask(const std::uint8_t* lm, int lo, int hi, std::uint64_t* bits, int nw) {
+  std::memset(bits, 0, static_cast<std::size_t>(nw) * sizeof(std::uint64_t));
   if (lm == nullptr) {
-    runs[0] = static_cast<std::int16_t>(lo);
-    runs[1] = static_cast<std::int16_t>(hi);
-    return 1;
+    set_bits(bits, lo, hi);
+    return;
   }
+  int x = lo;
+  for (; x + 8 <= hi + 1; x += 8) {
+    const std::uint64_t b = foreground_bits8(load_word(lm + x));
+    if (b == 0) continue;
+    const int off = x % kWordBits;
+    bits[x / kWordBits] |= b << off;
+    if (off > kWordBits - 8) bits[x / kWordBits + 1] |= b >> (kWordBits - off);
+  }
+  for (; x <= hi; ++x)
+    if (lm[x] == kLabelForeground) bits[x / kWordBits] |= std::uint64_t{1} << (x % kWordBits);
+}
+
+// Foreground runs of a column mask; runs closer than kMergeGap are one span (the gap is slid through).
+int find_spans(const std::uint64_t* bits, int nw, std::int16_t* runs) {
   int n_runs = 0;
-  for (int x = lo; x <= hi;) {
-    x = first_foreground(lm, x, hi);
-    if (x > hi) break;
-    const int x0 = x;
-    x = first_not_foreground(lm, x, hi);
-    if (n_runs > 0 && x0 - runs[2 * n_runs - 1] <= kMergeGap) {
-      runs[2 * n_runs - 1] = static_cast<std::int16_t>(x - 1);
+  for_each_run(bits, nw, [&](int a, int b) {
+    if (n_runs > 0 && a - runs[2 * n_runs - 1] <= kMergeGap) {
+      runs[2 * n_runs - 1] = static_cast<std::int16_t>(b);
     } else {
-      runs[2 * n_runs] = static_cast<std::int16_t>(x0);
-      runs[2 * n_runs + 1] = static_cast<std::int16_t>(x - 1);
+      runs[2 * n_runs] = static_cast<std::int16_t>(a);
+      runs[2 * n_runs + 1] = static_cast<std::int16_t>(b);
       ++n_runs;
     }
-  }
+  });
   return n_runs;
 }
 
@@ -261,7 +281,9 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
       ymax = y;
       std::uint64_t* nrow = s.need_row(y);
       std::memset(nrow, 0, static_cast<std::size_t>(nw) * sizeof(std::uint64_t));
-      const int n_runs = find_spans(masked_l ? left_mask.row(y) : nullptr, lo, hi, runs);
+      std::uint64_t* frow = s.fg_row(y);
+      foreground_mask(masked_l ? left_mask.row(y) : nullptr, lo, hi, frow, nw);
+      const int n_runs = find_spans(frow, nw, runs);
       for (int k = 0; k < n_runs; ++k) set_bits(nrow, runs[2 * k] - r, runs[2 * k + 1] + r);
     }
   }
@@ -360,7 +382,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     });
 
     // 4. Which right pixels xr = x - d a foreground pixel of this row can match (-xr indexed).
-    const int n_runs = find_spans(lm, lo, hi, runs);
+    const int n_runs = find_spans(s.fg_row(y), nw, runs);
     const int xr_lo = lo - dp + 1, xr_hi = hi;
     if (keys) {
       std::fill(rk - xr_hi, rk - xr_lo + 1, std::uint16_t{0xFFFF});
