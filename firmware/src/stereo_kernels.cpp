@@ -1,4 +1,4 @@
-// firmware/src/stereo_kernels.cpp — the block matcher's kernels over blocks of 16 disparities (GCC vector extensions).
+// firmware/src/stereo_kernels.cpp — the block matcher's kernels over blocks of 16 disparities (GCC/Clang vector extensions).
 //
 // Vectors are GCC/Clang vector extensions of 16 x int16 (no intrinsics, no headers): the AVX2
 // clone (HC_VEC) maps them to 256-bit instructions, the baseline clone to pairs of SSE2 ones, ARM
@@ -48,10 +48,10 @@ HC_INL VecU16 vmin(VecU16 a, VecU16 b) { return a < b ? a : b; }
 // Minimum of all 16 lanes, in every lane (butterfly).
 template <typename V>
 HC_INL V hmin(V v) {
-  v = vmin(v, __builtin_shuffle(v, VecI16{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7}));
-  v = vmin(v, __builtin_shuffle(v, VecI16{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11}));
-  v = vmin(v, __builtin_shuffle(v, VecI16{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13}));
-  v = vmin(v, __builtin_shuffle(v, VecI16{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14}));
+  v = vmin(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
+  v = vmin(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
+  v = vmin(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
+  v = vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
   return v;
 }
 
@@ -62,7 +62,7 @@ HC_INL V hmin(V v) {
 // Lanes moved up by one: lane 0 takes lane 15 of `below`.
 template <typename V>
 HC_INL V shift_up(V below, V v) {
-  return __builtin_shuffle(below, v, VecI16{15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30});
+  return __builtin_shufflevector(below, v, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30);
 }
 
 // NB > 0: blocks known at compile time (kept in registers); NB == 0: nb blocks at run time.
