@@ -1,8 +1,10 @@
 // tests/bench/bench_pipeline.cpp — whole-pipeline speed: 640x480, 64 disparities, ~15% foreground vs OpenCV StereoBM
-// full-frame on the same images (same run, one core), and 320x240 frames per second; per-stage times.
+// full-frame on the same images (same run, one core), and 320x240 frames per second; per-stage times (means), and
+// the medians of the whole frame (a shared machine's other jobs inflate the means).
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -79,8 +81,14 @@ std::vector<std::uint8_t> background_rgb_right(int w, int h) {
 
 struct Result {
   double ms_per_frame = 0, fg_pct = 0;
+  double median_ms = 0;  // robust to the other jobs of a shared machine (the mean is not)
   double stage_ms[6] = {};
 };
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
 
 Result run_pipeline(const Frames& f, int max_disp) {
   hc::fw::PipelineConfig c;
@@ -111,6 +119,7 @@ Result run_pipeline(const Frames& f, int max_disp) {
   in.right = {br.data(), f.w, f.h, f.w * 3, 3};
   for (int i = 0; i < 12; ++i) pipe->step(in, *out);
   double sum_us = 0, fg = 0, st[6] = {};
+  std::vector<double> frame_ms;
   int n = 0;
   for (int pass = 0; pass < 3; ++pass)
     for (std::size_t i = 0; i < f.left.size(); ++i) {
@@ -118,7 +127,9 @@ Result run_pipeline(const Frames& f, int max_disp) {
       in.right = {f.right[i].data(), f.w, f.h, f.w * 3, 3};
       const std::uint64_t t0 = hc::drivers::monotonic_now_us();
       pipe->step(in, *out, hc::drivers::monotonic_now_us);
-      sum_us += static_cast<double>(hc::drivers::monotonic_now_us() - t0);
+      const double us = static_cast<double>(hc::drivers::monotonic_now_us() - t0);
+      sum_us += us;
+      frame_ms.push_back(us / 1000.0);
       fg += out->foreground_px;
       const auto& t = out->times;
       const std::uint32_t v[6] = {t.background_us, t.shadow_us, t.stereo_us, t.label_us, t.track_us, t.count_us};
@@ -126,17 +137,22 @@ Result run_pipeline(const Frames& f, int max_disp) {
       ++n;
     }
   r.ms_per_frame = sum_us / n / 1000.0;
+  r.median_ms = median(frame_ms);
   r.fg_pct = 100.0 * fg / n / (f.w * f.h);
   for (int k = 0; k < 6; ++k) r.stage_ms[k] = st[k] / n / 1000.0;
   return r;
 }
 
 // StereoBM gets the grey images ready-made (its time excludes the RGB->grey the pipeline pays).
-double run_stereobm(const Frames& f, int max_disp) {
+struct BmResult {
+  double mean_ms = 0, median_ms = 0;
+};
+BmResult run_stereobm(const Frames& f, int max_disp) {
   auto bm = cv::StereoBM::create(max_disp, 7);
   cv::Mat disp;
   double sum_ms = 0;
   int n = 0;
+  std::vector<double> frame_ms;
   std::vector<cv::Mat> greys_l, greys_r;
   for (std::size_t i = 0; i < f.left.size(); ++i) {
     cv::Mat lg(f.h, f.w, CV_8UC1), rg(f.h, f.w, CV_8UC1);
@@ -149,10 +165,12 @@ double run_stereobm(const Frames& f, int max_disp) {
     for (std::size_t i = 0; i < f.left.size(); ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       bm->compute(greys_l[i], greys_r[i], disp);
-      sum_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      sum_ms += ms;
+      frame_ms.push_back(ms);
       ++n;
     }
-  return sum_ms / n;
+  return {sum_ms / n, median(frame_ms)};
 }
 
 }  // namespace
@@ -163,11 +181,13 @@ int main() {
   {
     const Frames f = make_frames(640, 480, 30, 0.15);
     const Result p = run_pipeline(f, 64);
-    const double bm = run_stereobm(f, 64);
+    const BmResult bm = run_stereobm(f, 64);
     std::printf("640x480, 64 disparities, foreground %.1f%% (measured by the background stage)\n", p.fg_pct);
     for (int k = 0; k < 6; ++k) std::printf("  stage_%s_ms=%.3f\n", kStage[k], p.stage_ms[k]);
-    std::printf("pipeline_ms_per_frame=%.3f\nstereobm_full_frame_ms=%.3f (grey given)\n", p.ms_per_frame, bm);
-    std::printf("ratio_pipeline_to_stereobm=%.3f (goal <= 0.25)\n", p.ms_per_frame / bm);
+    std::printf("pipeline_ms_per_frame=%.3f\nstereobm_full_frame_ms=%.3f (grey given)\n", p.ms_per_frame, bm.mean_ms);
+    std::printf("ratio_pipeline_to_stereobm=%.3f (goal <= 0.25)\n", p.ms_per_frame / bm.mean_ms);
+    std::printf("median: pipeline_ms_per_frame=%.3f stereobm_full_frame_ms=%.3f ratio=%.3f\n", p.median_ms, bm.median_ms,
+                p.median_ms / bm.median_ms);
   }
   {
     const Frames f = make_frames(320, 240, 30, 0.15);
@@ -175,6 +195,7 @@ int main() {
     std::printf("320x240, 32 disparities, foreground %.1f%%\n", p.fg_pct);
     for (int k = 0; k < 6; ++k) std::printf("  stage_%s_ms=%.3f\n", kStage[k], p.stage_ms[k]);
     std::printf("pipeline_320x240_frames_per_s=%.0f (goal >= 1000)\n", 1000.0 / p.ms_per_frame);
+    std::printf("median: pipeline_ms_per_frame=%.3f frames_per_s=%.0f\n", p.median_ms, 1000.0 / p.median_ms);
   }
   return 0;
 }
