@@ -7,6 +7,7 @@
 #include <new>
 
 #include "firmware/capacity.hpp"
+#include "firmware/mask_scan.hpp"
 #include "firmware/shadow.hpp"
 
 namespace hc::fw {
@@ -19,31 +20,6 @@ constexpr int kPsiGain = 4;
 constexpr int kLambdaGain = 8;
 constexpr int kTermCap_q8 = 4 * 256;        // Psi, Lambda saturate here
 
-// First / last x of a label row equal to kLabelForeground (w / -1 when none), eight per step.
-bool any_foreground(std::uint64_t v) {
-  const std::uint64_t t = ~v;  // a foreground byte (0xFF) is a zero byte here
-  return ((t - 0x0101010101010101ull) & ~t & 0x8080808080808080ull) != 0;
-}
-int first_foreground(const std::uint8_t* lab, int w) {
-  int x = 0;
-  for (std::uint64_t v = 0; x + 8 <= w; x += 8) {
-    std::memcpy(&v, lab + x, sizeof v);
-    if (any_foreground(v)) break;
-  }
-  for (; x < w; ++x)
-    if (lab[x] == kLabelForeground) return x;
-  return w;
-}
-int last_foreground(const std::uint8_t* lab, int lo, int w) {
-  int x = w - 1;
-  for (std::uint64_t v = 0; x - 7 >= lo; x -= 8) {
-    std::memcpy(&v, lab + x - 7, sizeof v);
-    if (any_foreground(v)) break;
-  }
-  for (; x >= lo; --x)
-    if (lab[x] == kLabelForeground) return x;
-  return -1;
-}
 // Calls f(x) for each x in [lo, hi] whose label is kLabelForeground, skipping eight labels at a
 // time where none is; the labels of a word are read before f runs (f may relabel x).
 template <typename F>
@@ -51,7 +27,7 @@ void for_each_foreground(const std::uint8_t* lab, int lo, int hi, F&& f) {
   int x = lo;
   for (std::uint64_t v = 0; x + 8 <= hi + 1; x += 8) {
     std::memcpy(&v, lab + x, sizeof v);
-    if (!any_foreground(v)) continue;
+    if (!word_has_foreground(v)) continue;
     for (int k = 0; k < 8; ++k)
       if (((v >> (8 * k)) & 0xFF) == kLabelForeground) f(x + k);
   }
@@ -119,37 +95,35 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
   const int w = s.w, h = s.h, C = s.c;
   const std::uint32_t* recip = s.recip_q16;
 
-  // Pass 1: luminance ratio of every foreground pixel (needed for its neighbours' Psi); only
-  // within the row's foreground extent, kNoRatio elsewhere.
-  for (int y = 0; y < h; ++y) {
+  // Pass 1 (row y): luminance ratio of every foreground pixel (needed for its neighbours' Psi),
+  // kNoRatio elsewhere. It runs one row ahead of pass 2, so the rows pass 2 reads are in cache.
+  const auto ratio_row = [&](int y) {
     const std::uint8_t* __restrict lab = labels.row(y);
     const std::uint8_t* __restrict in = frame.row(y);
     const std::uint8_t* __restrict bg = background.row(y);
     std::uint16_t* __restrict rat = s.ratio_q8.get() + static_cast<std::ptrdiff_t>(y) * w;
-    const int lo = first_foreground(lab, w), hi = last_foreground(lab, lo, w);
+    const int lo = first_foreground(lab, 0, w - 1), hi = last_foreground(lab, lo, w - 1);
     s.fg_lo[y] = static_cast<std::int16_t>(lo);
     s.fg_hi[y] = static_cast<std::int16_t>(hi);
-    if (hi < lo) {
-      std::fill(rat, rat + w, kNoRatio);
-      continue;
-    }
     std::fill(rat, rat + w, kNoRatio);
-    for_each_foreground(lab, lo, hi, [&](int x) {
-      int si = 0, sb = 0;
-      for (int c = 0; c < C; ++c) {
-        si += in[x * C + c];
-        sb += bg[x * C + c];
-      }
+    if (hi < lo) return;
+    const auto ratio = [&](int si, int sb) {
       const std::uint32_t r = sb == 0 ? 0xFFFEu : std::min<std::uint32_t>((si * recip[sb] + 128) >> 8, 0xFFFEu);
-      rat[x] = static_cast<std::uint16_t>(r);
-    });
-  }
+      return static_cast<std::uint16_t>(r);
+    };
+    if (C == 3)
+      for_each_foreground(lab, lo, hi, [&](int x) {
+        rat[x] = ratio(in[3 * x] + in[3 * x + 1] + in[3 * x + 2], bg[3 * x] + bg[3 * x + 1] + bg[3 * x + 2]);
+      });
+    else
+      for_each_foreground(lab, lo, hi, [&](int x) { rat[x] = ratio(in[x], bg[x]); });
+  };
 
-  // Pass 2: Eq. (1) at each foreground pixel.
+  // Pass 2 (row y): Eq. (1) at each foreground pixel.
   const ShadowParams& p = s.p;
   const int ab = p.alpha_q8 + p.beta_q8;
   const int keep = 256 - ab;
-  for (int y = 0; y < h; ++y) {
+  const auto eq1_row = [&](int y) {
     std::uint8_t* __restrict lab = labels.row(y);
     const std::uint8_t* __restrict in = frame.row(y);
     const std::uint8_t* __restrict bg = background.row(y);
@@ -159,7 +133,7 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
     if (hi < lo) {  // no foreground: theta is infinite on the whole row
       if (!s.theta_all_inf[y]) std::fill(th, th + w, kThetaInf);
       s.theta_all_inf[y] = true;
-      continue;
+      return;
     }
     s.theta_all_inf[y] = false;
     std::fill(th, th + lo, kThetaInf);
@@ -231,6 +205,11 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
       th[x] = static_cast<std::uint16_t>(theta);
       if (theta < p.threshold_q8) lab[x] = kLabelShadow;
     });
+  };
+  ratio_row(0);
+  for (int y = 0; y < h; ++y) {
+    if (y + 1 < h) ratio_row(y + 1);
+    eq1_row(y);
   }
 }
 
