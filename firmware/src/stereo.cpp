@@ -229,15 +229,6 @@ int find_spans(const std::uint64_t* bits, int nw, std::int16_t* runs) {
   return n_runs;
 }
 
-// rinv[-xr] = 0 where right pixel xr is foreground (or there is no right mask), else kInvalidCost.
-HC_VEC void right_candidates(const std::uint8_t* __restrict rm, std::int16_t* __restrict rinv, int xr0, int xr1) {
-  if (rm == nullptr) {
-    for (int xr = xr0; xr <= xr1; ++xr) rinv[-xr] = 0;
-    return;
-  }
-  for (int xr = xr0; xr <= xr1; ++xr) rinv[-xr] = rm[xr] == kLabelForeground ? 0 : kInvalidCost;
-}
-
 }  // namespace
 
 void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const std::uint8_t> right,
@@ -307,7 +298,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     const auto right_census = [&]() {
       if (rb < ra) return;
       census_row(right, yy, ra, rb, tmp);
-      for (int x = ra; x <= rb; ++x) rr[-x] = tmp[x];
+      reverse_copy(tmp + ra, rr - ra, rb - ra + 1);
     };
     for_each_run(v, nw, [&](int a, int b) {
       census_row(left, yy, a, b, s.cl(yy));

@@ -22,6 +22,7 @@ namespace {
 
 typedef std::int16_t VecI16 __attribute__((vector_size(32)));
 typedef std::uint16_t VecU16 __attribute__((vector_size(32)));
+typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
 static_assert(sizeof(VecI16) == kLanes * sizeof(std::int16_t));
 constexpr int kMaxBlocks = (hc::cap::kMaxDisparity + kLanes - 1) / kLanes;
 
@@ -232,6 +233,32 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
       store(o + k * kLanes, reinterpret_cast<VecI16>(v));
     }
   }
+}
+
+HC_VEC void right_candidates(const std::uint8_t* __restrict rm, std::int16_t* __restrict rinv, int xr0, int xr1) {
+  int xr = xr0;
+  const VecI16 inv = splat(kInvalidCost);
+  for (; xr + kLanes <= xr1 + 1; xr += kLanes) {
+    VecI16 v = VecI16{};
+    if (rm != nullptr) {
+      VecU8 m;
+      std::memcpy(&m, rm + xr, sizeof m);
+      const VecI16 fg = reinterpret_cast<VecI16>(__builtin_convertvector(m, VecU16) == kLabelForeground);
+      v = fg ? VecI16{} : inv;
+    }
+    store(rinv - xr - (kLanes - 1), __builtin_shufflevector(v, v, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0));
+  }
+  for (; xr <= xr1; ++xr) rinv[-xr] = rm == nullptr || rm[xr] == kLabelForeground ? 0 : kInvalidCost;
+}
+
+HC_VEC void reverse_copy(const std::uint16_t* __restrict src, std::uint16_t* __restrict dst, int n) {
+  int i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    const VecU16 v = load(src + i);
+    store(dst - i - (kLanes - 1),
+          __builtin_shufflevector(v, v, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0));
+  }
+  for (; i < n; ++i) dst[-i] = src[i];
 }
 
 HC_VEC void col_slide(std::int16_t* __restrict col, const std::int16_t* __restrict in, const std::int16_t* __restrict out,

@@ -11,6 +11,11 @@ inline constexpr std::int16_t kInvalidCost = 0x7FFF;  // aggregated cost of a di
 // out[x * nb * kLanes + d] = popcount(cl[x] ^ rr[-x + d]) for x in [a, b], d < nb * kLanes
 // (rr[-xr] is the right census at xr: the reversed row makes a pixel's candidates contiguous).
 void hamming_cols(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
+// rinv[-xr] = 0 where right pixel xr is foreground (or there is no right mask, rm == nullptr), else
+// kInvalidCost, for xr in [xr0, xr1].
+void right_candidates(const std::uint8_t* rm, std::int16_t* rinv, int xr0, int xr1);
+// dst[-i] = src[i], i < n (the right census row reversed).
+void reverse_copy(const std::uint16_t* src, std::uint16_t* dst, int n);
 // col[i] += in[i] - out[i], i < n.
 void col_slide(std::int16_t* col, const std::int16_t* in, const std::int16_t* out, std::ptrdiff_t n);
 // col[i] = sum over k < n_rows of rows[k][off + i], i < n.
