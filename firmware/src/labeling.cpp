@@ -140,7 +140,7 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
       }
       std::int32_t l = 0;
       const auto consider = [&](std::int32_t nl, int nd) {
-        if (nl == 0 || !close(dv, nd)) return;
+        if (nl == 0 || nl == l || !close(dv, nd)) return;  // nl == l: already joined
         l = l == 0 ? nl : join(l, nl);
       };
       if (x > lo) consider(lab[x - 1], d[x - 1]);
