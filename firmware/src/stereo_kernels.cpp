@@ -60,6 +60,16 @@ HC_INL V hmin(V v) {
 // saturated at kKeyCostCap (invalid: 0xFFFF): one unsigned minimum gives the winner and, ties to
 // the smaller disparity, its cost — exact unless the cost reaches the cap (then the pixel is
 // redone with separate value / index minima).
+constexpr int kExcludeCentre = 1 << kKeyDispBits;
+struct ExcludeTable {
+  std::uint16_t v[2 << kKeyDispBits] = {};
+  constexpr ExcludeTable() {
+    for (int i = -1; i <= 1; ++i) v[kExcludeCentre + i] = 0xFFFF;
+  }
+};
+constexpr ExcludeTable kExcludeTable{};
+// kExclude[kExcludeCentre - best + d] = 0xFFFF exactly for d in best - 1 .. best + 1.
+constexpr const std::uint16_t* kExclude = kExcludeTable.v;
 // Lanes moved up by one: lane 0 takes lane 15 of `below`.
 template <typename V>
 HC_INL V shift_up(V below, V v) {
@@ -133,25 +143,20 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
         if (k == nb - 1) m[k] |= dinv;
         store(keep + k * kLanes, m[k]);  // for the exact right-to-left winner when a key saturates
         vm = vmin(vm, m[k]);
-        const VecI16 sat = vmin(m[k], splat(kKeyCostCap));
-        key[k] = reinterpret_cast<VecU16>((sat << kKeyDispBits) | lane_d[k]) | reinterpret_cast<VecU16>(m[k] == inv);
+        // An invalid cost (0x7FFF) saturates like a cost >= kKeyCostCap: both go the exact way below.
+        key[k] = reinterpret_cast<VecU16>((vmin(m[k], splat(kKeyCostCap)) << kKeyDispBits) | lane_d[k]);
         wk[k] = vmin(wk[k], key[k]);
         vk = vmin(vk, key[k]);
       }
       const int k0 = hmin(vk)[0];
-      if (k0 == 0xFFFF) {
-        a.bd[x] = -1;
-        continue;
-      }
       best = k0 & ((1 << kKeyDispBits) - 1);
       c0 = k0 >> kKeyDispBits;
+      // Second best: the winner's lanes d - 1 .. d + 1 masked out by a sliding window of kExclude.
       VecU16 vs = no_key;
-      for (int k = 0; k < nb; ++k) {
-        const VecU16 off = reinterpret_cast<VecU16>(lane_d[k] - static_cast<std::int16_t>(best - 1));
-        vs = vmin(vs, off < three ? no_key : key[k]);
-      }
+      const std::uint16_t* ex = kExclude + kExcludeCentre - best;
+      for (int k = 0; k < nb; ++k) vs = vmin(vs, key[k] | load(ex + k * kLanes));
       const int ks = hmin(vs)[0];
-      sc = ks == 0xFFFF ? kInvalidCost : ks >> kKeyDispBits;
+      sc = ks >> kKeyDispBits;
       exact = c0 < kKeyCostCap && sc < kKeyCostCap;
     } else {
       for (int k = 0; k < nb; ++k) {

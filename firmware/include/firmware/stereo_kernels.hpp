@@ -42,12 +42,12 @@ struct SpanArgs {
 void match_span(const SpanArgs& a, int nb);
 
 // At most 64 disparities (nb <= 4) the right-to-left winner is kept as 16-bit keys (cost << 6 | d,
-// costs saturated at kKeyCostCap; 0xFFFF none): key_disparity() gives its disparity when exact,
-// -2 when the cost saturated (the caller then recomputes it from agg_row).
+// costs and invalid ones saturated at kKeyCostCap; 0xFFFF before any candidate): key_disparity()
+// gives its disparity when exact, -2 when the cost saturated (the caller then recomputes it from
+// agg_row, which also tells "no valid candidate").
 inline constexpr int kKeyDispBits = 6;
-inline constexpr int kKeyCostCap = (0xFFFF >> kKeyDispBits) - 1;  // 1022: the largest key stays below 0xFFFF
+inline constexpr int kKeyCostCap = 0xFFFF >> kKeyDispBits;  // 1023
 inline int key_disparity(std::uint16_t key) {
-  if (key == 0xFFFF) return -1;
   return (key >> kKeyDispBits) < kKeyCostCap ? (key & ((1 << kKeyDispBits) - 1)) : -2;
 }
 inline bool uses_keys(int nb) { return nb <= 4; }
