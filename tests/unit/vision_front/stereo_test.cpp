@@ -162,6 +162,52 @@ TEST(FrontStereo, WorstCasesDoNotCrashAndStayInRange) {
   for (std::uint16_t v : d.px) ASSERT_EQ(v, 0);
 }
 
+TEST(FrontStereo, AllForegroundMasksEqualFullFrame) {
+  // The masked path (spans, right candidates) and the full-frame path give the same image when
+  // every pixel is foreground.
+  const int w = 200, h = 90;
+  Texture t(8);
+  Img<std::uint8_t> l, r;
+  make_pair(t, w, h, 6.5, l, r);
+  Img<std::uint8_t> all(w, h, 1, kLabelForeground);
+  for (const int max_d : {24, 64}) {
+    StereoMatcher m;
+    ASSERT_TRUE(m.init(w, h, params(max_d)));
+    Img<std::uint16_t> full(w, h), masked(w, h);
+    m.compute(l.cview(), r.cview(), {}, {}, full.view());
+    m.compute(l.cview(), r.cview(), all.cview(), all.cview(), masked.view());
+    EXPECT_EQ(full.px, masked.px) << max_d << " disparities";
+    int close = 0;
+    for (int y = 10; y < h - 10; ++y)
+      for (int x = 80; x < w - 10; ++x) close += std::abs(static_cast<int>(full.at(x, y)) - 104) <= 8;
+    EXPECT_GT(close, (h - 20) * (w - 90) * 8 / 10) << max_d << " disparities";
+  }
+}
+
+TEST(FrontStereo, OneRowMaskEqualsFullFrameRow) {
+  // A row's disparities depend only on the rows its windows cover, not on which rows were matched
+  // before it (column sums moved down from the row above must equal ones summed afresh). With
+  // block radius 0 matching starts at row 0 (the old code slid row 0 from a row -1).
+  const int w = 160, h = 60;
+  Texture t(9);
+  Img<std::uint8_t> l, r;
+  make_pair(t, w, h, 5.0, l, r);
+  for (const int radius : {0, 2, 5}) {
+    StereoParams p = params(16);
+    p.block_radius = radius;
+    StereoMatcher m;
+    ASSERT_TRUE(m.init(w, h, p));
+    Img<std::uint16_t> full(w, h), one(w, h);
+    m.compute(l.cview(), r.cview(), {}, {}, full.view());
+    for (const int row : {radius, 30}) {
+      Img<std::uint8_t> mask(w, h);
+      for (int x = 0; x < w; ++x) mask.at(x, row) = kLabelForeground;
+      m.compute(l.cview(), r.cview(), mask.cview(), {}, one.view());
+      for (int x = 0; x < w; ++x) ASSERT_EQ(full.at(x, row), one.at(x, row)) << "r " << radius << " row " << row << " x " << x;
+    }
+  }
+}
+
 TEST(FrontStereo, InitRejectsBadParameters) {
   StereoMatcher m;
   EXPECT_FALSE(m.init(0, 10, params(16)));
