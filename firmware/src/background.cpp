@@ -65,6 +65,9 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
 namespace {
 
 constexpr int kMinLearnStep_q8 = 32;  // 1/8 grey level
+typedef std::uint16_t VecU16 __attribute__((vector_size(32)));  // 16 samples (GCC/Clang vector extension)
+typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
+constexpr int kVecSamples = 16;
 
 // One row while learning: running median (clamped step), spread from clipped deviations.
 HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
@@ -87,19 +90,40 @@ HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restri
   }
 }
 
-// Pass A: per sample, outside the adaptive threshold?
+// Pass A: per sample, outside the adaptive threshold? With a whole k (k_q4 a multiple of 16, the
+// default 3.0) the threshold k * spread is a 16-bit product saturated at 0xFFFF (which no |I - B| <=
+// 0xFF00 exceeds, like the exact product), so sixteen samples go per step in 16-bit lanes.
 HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
                        const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
-  for (int i = 0; i < n; ++i) {
+  int i = 0;
+  if (k_q4 % 16 == 0) {
+    const int k = k_q4 / 16;
+    const std::uint16_t k16 = static_cast<std::uint16_t>(k), thr16 = static_cast<std::uint16_t>(min_thr_q8);
+    const std::uint16_t sp_max16 = static_cast<std::uint16_t>(k == 0 ? 0xFFFF : 0xFFFF / k);  // above: k * sp > 0xFFFF
+    const std::uint16_t all16 = 0xFFFF, one16 = 1;
+    const VecU16 kv = VecU16{} + k16, thr_min = VecU16{} + thr16, sp_max = VecU16{} + sp_max16;
+    const VecU16 all = VecU16{} + all16, one = VecU16{} + one16;
+    for (; i + kVecSamples <= n; i += kVecSamples) {
+      VecU8 in8;
+      VecU16 b0, s0;
+      std::memcpy(&in8, in + i, sizeof in8);
+      std::memcpy(&b0, bg + i, sizeof b0);
+      std::memcpy(&s0, sp + i, sizeof s0);
+      const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
+      const VecU16 ad = a >= b0 ? a - b0 : b0 - a;
+      VecU16 thr = s0 > sp_max ? all : s0 * kv;
+      thr = thr > thr_min ? thr : thr_min;
+      const VecU8 e = __builtin_convertvector(reinterpret_cast<VecU16>(ad > thr) & one, VecU8);
+      std::memcpy(f + i, &e, sizeof e);
+    }
+  }
+  for (; i < n; ++i) {
     const int ad = std::abs((in[i] << 8) - bg[i]);
     const int thr = std::max(min_thr_q8, (k_q4 * sp[i]) >> 4);
     f[i] = ad > thr ? 1 : 0;
   }
 }
 
-typedef std::uint16_t VecU16 __attribute__((vector_size(32)));  // 16 samples (GCC vector extension)
-typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
-constexpr int kVecSamples = 16;
 
 // Rounded shifts of a magnitude D >= 0 in 16 bits, no overflow (the 32-bit forms below add first):
 // up(D) = (D + 2^(s-1)) >> s, down(D) = -((-D + 2^(s-1)) >> s) = (D + 2^(s-1) - 1) >> s (D >= 1).
