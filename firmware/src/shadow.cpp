@@ -25,12 +25,8 @@ constexpr int kTermCap_q8 = 4 * 256;        // Psi, Lambda saturate here
 template <typename F>
 void for_each_foreground(const std::uint8_t* lab, int lo, int hi, F&& f) {
   int x = lo;
-  for (std::uint64_t v = 0; x + 8 <= hi + 1; x += 8) {
-    std::memcpy(&v, lab + x, sizeof v);
-    if (!word_has_foreground(v)) continue;
-    for (int k = 0; k < 8; ++k)
-      if (((v >> (8 * k)) & 0xFF) == kLabelForeground) f(x + k);
-  }
+  for (; x + 8 <= hi + 1; x += 8)
+    for (unsigned b = foreground_bits8(load_word(lab + x)); b != 0; b &= b - 1) f(x + __builtin_ctz(b));
   for (; x <= hi; ++x)
     if (lab[x] == kLabelForeground) f(x);
 }

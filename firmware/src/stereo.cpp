@@ -188,13 +188,6 @@ void for_each_run(const std::uint64_t* m, int nw, F&& f) {
   }
 }
 
-// Bit k of the result: byte k of the word is kLabelForeground (exact per byte).
-unsigned foreground_bits8(std::uint64_t v) {
-  const std::uint64_t t = ~v;  // a foreground byte is a zero byte here
-  const std::uint64_t z = ~(((t & 0x7F7F7F7F7F7F7F7Full) + 0x7F7F7F7F7F7F7F7Full) | t | 0x7F7F7F7F7F7F7F7Full);
-  return static_cast<unsigned>(((z >> 7) * 0x0102040810204080ull) >> 56);  // the eight 0x80 flags gathered
-}
-
 // Column mask of the left foreground within [lo, hi] (all of it without a mask), eight labels per step.
 void foreground_mask(const std::uint8_t* lm, int lo, int hi, std::uint64_t* bits, int nw) {
   std::memset(bits, 0, static_cast<std::size_t>(nw) * sizeof(std::uint64_t));

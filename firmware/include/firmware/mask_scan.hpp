@@ -18,6 +18,14 @@ inline std::uint64_t load_word(const std::uint8_t* p) {
   return v;
 }
 
+// Bit k of the result: byte k of the word is kLabelForeground (exact per byte, unlike the test above
+// whose borrow can spill into higher bytes).
+inline unsigned foreground_bits8(std::uint64_t v) {
+  const std::uint64_t t = ~v;  // a foreground byte is a zero byte here
+  const std::uint64_t z = ~(((t & 0x7F7F7F7F7F7F7F7Full) + 0x7F7F7F7F7F7F7F7Full) | t | 0x7F7F7F7F7F7F7F7Full);
+  return static_cast<unsigned>(((z >> 7) * 0x0102040810204080ull) >> 56);  // the eight 0x80 flags gathered
+}
+
 // First x in [lo, hi] with a foreground label, hi + 1 when none.
 inline int first_foreground(const std::uint8_t* m, int lo, int hi) {
   int x = lo;
