@@ -59,7 +59,6 @@ struct StereoMatcher::State {
   std::unique_ptr<std::int16_t[]> dinv;        // dp: kInvalidCost for padding lanes d >= max_disparity
   std::unique_ptr<std::int16_t[]> rbest_c, rbest_d;  // w + dp: right-to-left winner, [w - 1 - xr]
   std::unique_ptr<std::uint16_t[]> rbest_key;   // w + dp: the same as keys (at most 64 disparities)
-  std::unique_ptr<std::int16_t[]> agg_row;      // w * dp: the row's aggregated costs (at most 64 disparities)
   std::unique_ptr<std::int16_t[]> best_d;      // w: winner of the row's pixels, -1 none / rejected
   std::unique_ptr<std::int16_t[]> runs;        // w + 2: [start, end] pairs of the row's spans
 
@@ -111,12 +110,11 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->rbest_c.reset(new (std::nothrow) std::int16_t[wpd]);
   s->rbest_d.reset(new (std::nothrow) std::int16_t[wpd]);
   s->rbest_key.reset(new (std::nothrow) std::uint16_t[wpd]);
-  s->agg_row.reset(new (std::nothrow) std::int16_t[wd]());
   s->best_d.reset(new (std::nothrow) std::int16_t[width]);
   s->runs.reset(new (std::nothrow) std::int16_t[static_cast<std::size_t>(width) + 2]);
   if (!s->census_l || !s->census_rr || !s->census_tmp || !s->hring || !s->colsum || !s->colsum_row || !s->fgbits ||
       !s->need || !s->vneed || !s->row_lo || !s->row_hi || !s->rinv || !s->dinv || !s->rbest_c || !s->rbest_d ||
-      !s->rbest_key || !s->agg_row || !s->best_d || !s->runs)
+      !s->rbest_key || !s->best_d || !s->runs)
     return false;
   for (int d = 0; d < s->dp; ++d) s->dinv[d] = d < p.max_disparity ? 0 : kInvalidCost;
   s_ = std::move(s);
@@ -323,7 +321,6 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   std::int16_t* rd = s.rbest_d.get() + (w - 1);
   std::uint16_t* rk = s.rbest_key.get() + (w - 1);
   const bool keys = uses_keys(s.nb);
-  const std::int16_t* agg_row = s.agg_row.get();
   const std::int16_t* hrows[2 * kMaxBlockRadius + 1];
 
   SpanArgs a;
@@ -333,7 +330,6 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   a.rc = rc;
   a.rd = rd;
   a.rk = rk;
-  a.agg_row = s.agg_row.get();
   a.bd = bd;
   a.dp = dp;
   a.r = r;
@@ -388,13 +384,17 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
       match_span(a, s.nb);
     }
 
-    // 6. Left-right check. A saturated key: the right pixel's winner again, exactly, from the row's costs.
+    // 6. Left-right check. A saturated key: the right pixel's winner again, exactly, from the row's
+    //    column sums (rare: a best cost of at least kKeyCostCap).
+    const std::int16_t* col = s.colsum.get();
     const auto exact_right_best = [&](int xr) {
       int best_c = kInvalidCost, best = -1;
+      if (rinv[-xr] != 0) return best;
       for (int k = 0; k < n_runs; ++k)
-        for (int x = std::max<int>(runs[2 * k], xr); x <= std::min<int>(runs[2 * k + 1], xr + dp - 1); ++x) {
+        for (int x = std::max<int>(runs[2 * k], xr); x <= std::min<int>(runs[2 * k + 1], xr + nd - 1); ++x) {
           if (lm != nullptr && lm[x] != kLabelForeground) continue;
-          const int c = agg_row[static_cast<std::ptrdiff_t>(x) * dp + (x - xr)];
+          int c = 0;
+          for (int j = -r; j <= r; ++j) c += col[static_cast<std::ptrdiff_t>(x + j) * dp + (x - xr)];
           if (c < best_c) {
             best_c = c;
             best = x - xr;

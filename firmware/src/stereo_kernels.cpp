@@ -137,12 +137,9 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
     bool exact = false;
     if constexpr (kKeys) {
       VecU16 key[kCap] = {}, vk = no_key;
-      std::int16_t* keep = a.agg_row + static_cast<std::ptrdiff_t>(x) * dp;
       for (int k = 0; k < nb; ++k) {
         m[k] = sum[k] | load(a.rinv - x + k * kLanes);
         if (k == nb - 1) m[k] |= dinv;
-        store(keep + k * kLanes, m[k]);  // for the exact right-to-left winner when a key saturates
-        vm = vmin(vm, m[k]);
         // An invalid cost (0x7FFF) saturates like a cost >= kKeyCostCap: both go the exact way below.
         key[k] = reinterpret_cast<VecU16>((vmin(m[k], splat(kKeyCostCap)) << kKeyDispBits) | lane_d[k]);
         wk[k] = vmin(wk[k], key[k]);
@@ -169,6 +166,8 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       }
     }
     if (!exact) {
+      if constexpr (kKeys)
+        for (int k = 0; k < nb; ++k) vm = vmin(vm, m[k]);
       vm = hmin(vm);
       c0 = vm[0];
       if (c0 == kInvalidCost) {

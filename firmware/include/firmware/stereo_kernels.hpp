@@ -33,7 +33,6 @@ struct SpanArgs {
   std::int16_t* rc = nullptr;               // [-xr]: right-to-left best cost (more than 64 disparities)
   std::int16_t* rd = nullptr;               // [-xr]: its disparity, -1 none (more than 64 disparities)
   std::uint16_t* rk = nullptr;              // [-xr]: right-to-left best key (at most 64 disparities)
-  std::int16_t* agg_row = nullptr;          // [x * dp + d]: the row's costs (at most 64 disparities)
   std::int16_t* bd = nullptr;               // [x]
   std::uint16_t* out = nullptr;             // [x], disparity x 16
   int dp = 0, r = 0, nd = 0, uniq = 0;
@@ -44,7 +43,7 @@ void match_span(const SpanArgs& a, int nb);
 // At most 64 disparities (nb <= 4) the right-to-left winner is kept as 16-bit keys (cost << 6 | d,
 // costs and invalid ones saturated at kKeyCostCap; 0xFFFF before any candidate): key_disparity()
 // gives its disparity when exact, -2 when the cost saturated (the caller then recomputes it from
-// agg_row, which also tells "no valid candidate").
+// the column sums, which also tells "no valid candidate").
 inline constexpr int kKeyDispBits = 6;
 inline constexpr int kKeyCostCap = 0xFFFF >> kKeyDispBits;  // 1023
 inline int key_disparity(std::uint16_t key) {
