@@ -124,7 +124,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
 namespace {
 
 // Census of grey row y over columns [x0, x1] into out[x]. Neighbours outside the image are clamped.
-HC_VEC void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, std::uint16_t* __restrict out) {
+void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, std::uint16_t* __restrict out) {
   const int w = g.width, h = g.height;
   const std::uint8_t* rows[4];
   static constexpr int kOff[4] = {-3, -1, 1, 3};
@@ -135,13 +135,15 @@ HC_VEC void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, s
   const std::uint8_t* __restrict r2 = rows[2];
   const std::uint8_t* __restrict r3 = rows[3];
   const int ix0 = std::max(x0, kCensusRadius), ix1 = std::min(x1, w - 1 - kCensusRadius);
-  // One pass, all 16 comparisons per pixel (bit 4 i + j: row offset i, column offset j).
+  // One pass, all 16 comparisons per pixel (bit 4 i + j: row offset i, column offset j); 32 pixels
+  // per step in byte lanes (census_span), the rest here.
   const auto row4 = [c](const std::uint8_t* __restrict rr, int x, int shift) {
     return static_cast<std::uint16_t>(((rr[x - 3] < c[x]) | (rr[x - 1] < c[x]) << 1 | (rr[x + 1] < c[x]) << 2 |
                                        (rr[x + 3] < c[x]) << 3)
                                       << shift);
   };
-  for (int x = ix0; x <= ix1; ++x)
+  const int done = ix1 >= ix0 ? census_span(r0, r1, r2, r3, c, ix0, ix1 - ix0 + 1, out) : 0;
+  for (int x = ix0 + done; x <= ix1; ++x)
     out[x] = static_cast<std::uint16_t>(row4(r0, x, 0) | row4(r1, x, 4) | row4(r2, x, 8) | row4(r3, x, 12));
   // Border columns (clamped neighbours).
   for (int x = x0; x <= x1; ++x) {

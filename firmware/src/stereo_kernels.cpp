@@ -10,6 +10,7 @@
 #include "firmware/stereo_kernels.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 
 #include "firmware/capacity.hpp"
@@ -25,6 +26,7 @@ typedef std::uint16_t VecU16 __attribute__((vector_size(32)));
 typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
 static_assert(sizeof(VecI16) == kLanes * sizeof(std::int16_t));
 constexpr int kMaxBlocks = (hc::cap::kMaxDisparity + kLanes - 1) / kLanes;
+static_assert(std::endian::native == std::endian::little, "census_span interleaves bytes into little-endian uint16");
 
 #define HC_INL inline __attribute__((always_inline))
 
@@ -237,6 +239,38 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
       store(o + k * kLanes, reinterpret_cast<VecI16>(v));
     }
   }
+}
+
+HC_VEC int census_span(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
+                       const std::uint8_t* __restrict r2, const std::uint8_t* __restrict r3,
+                       const std::uint8_t* __restrict c, int x0, int n, std::uint16_t* __restrict out) {
+  typedef std::uint8_t VecU8x32 __attribute__((vector_size(32)));
+  const auto ld = [](const std::uint8_t* p) {
+    VecU8x32 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  const auto bits4 = [&](const std::uint8_t* rr, VecU8x32 cv, int shift) {
+    const VecU8x32 b0 = reinterpret_cast<VecU8x32>(ld(rr - 3) < cv) & static_cast<std::uint8_t>(1 << shift);
+    const VecU8x32 b1 = reinterpret_cast<VecU8x32>(ld(rr - 1) < cv) & static_cast<std::uint8_t>(2 << shift);
+    const VecU8x32 b2 = reinterpret_cast<VecU8x32>(ld(rr + 1) < cv) & static_cast<std::uint8_t>(4 << shift);
+    const VecU8x32 b3 = reinterpret_cast<VecU8x32>(ld(rr + 3) < cv) & static_cast<std::uint8_t>(8 << shift);
+    return (b0 | b1) | (b2 | b3);
+  };
+  int i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const int x = x0 + i;
+    const VecU8x32 cv = ld(c + x);
+    const VecU8x32 lo = bits4(r0 + x, cv, 0) | bits4(r1 + x, cv, 4);  // bits 0..7
+    const VecU8x32 hi = bits4(r2 + x, cv, 0) | bits4(r3 + x, cv, 4);  // bits 8..15
+    const VecU8x32 a = __builtin_shufflevector(lo, hi, 0, 32, 1, 33, 2, 34, 3, 35, 4, 36, 5, 37, 6, 38, 7, 39, 8, 40,
+                                               9, 41, 10, 42, 11, 43, 12, 44, 13, 45, 14, 46, 15, 47);
+    const VecU8x32 b = __builtin_shufflevector(lo, hi, 16, 48, 17, 49, 18, 50, 19, 51, 20, 52, 21, 53, 22, 54, 23,
+                                               55, 24, 56, 25, 57, 26, 58, 27, 59, 28, 60, 29, 61, 30, 62, 31, 63);
+    std::memcpy(out + x, &a, sizeof a);  // little-endian: byte 2k is the low byte of census x + k
+    std::memcpy(out + x + 16, &b, sizeof b);
+  }
+  return i;
 }
 
 HC_VEC void right_candidates(const std::uint8_t* __restrict rm, std::int16_t* __restrict rinv, int xr0, int xr1) {
