@@ -3,6 +3,8 @@
 // Per sample (pixel x channel): background bg_q8 and spread sp_q8 (mean absolute deviation), both in
 // 1/256 grey level, uint16. All integer; one pass over the frame per apply().
 #pragma GCC optimize("O3")
+// 16-sample vectors live only inside always-inlined helpers and HC_VEC kernels (no vector crosses a call).
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
@@ -64,6 +66,9 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
 namespace {
 
 constexpr int kMinLearnStep_q8 = 32;  // 1/8 grey level
+typedef std::uint16_t VecU16 __attribute__((vector_size(32)));  // 16 samples (GCC/Clang vector extension)
+typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
+constexpr int kVecSamples = 16;
 
 // One row while learning: running median (clamped step), spread from clipped deviations.
 HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
@@ -86,21 +91,83 @@ HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restri
   }
 }
 
-// Pass A: per sample, outside the adaptive threshold?
+// Pass A: per sample, outside the adaptive threshold? With a whole k (k_q4 a multiple of 16, the
+// default 3.0) the threshold k * spread is a 16-bit product saturated at 0xFFFF (which no |I - B| <=
+// 0xFF00 exceeds, like the exact product), so sixteen samples go per step in 16-bit lanes.
 HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
                        const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
-  for (int i = 0; i < n; ++i) {
+  int i = 0;
+  if (k_q4 % 16 == 0) {
+    const int k = k_q4 / 16;
+    const std::uint16_t k16 = static_cast<std::uint16_t>(k), thr16 = static_cast<std::uint16_t>(min_thr_q8);
+    const std::uint16_t sp_max16 = static_cast<std::uint16_t>(k == 0 ? 0xFFFF : 0xFFFF / k);  // above: k * sp > 0xFFFF
+    const std::uint16_t all16 = 0xFFFF, one16 = 1;
+    const VecU16 kv = VecU16{} + k16, thr_min = VecU16{} + thr16, sp_max = VecU16{} + sp_max16;
+    const VecU16 all = VecU16{} + all16, one = VecU16{} + one16;
+    for (; i + kVecSamples <= n; i += kVecSamples) {
+      VecU8 in8;
+      VecU16 b0, s0;
+      std::memcpy(&in8, in + i, sizeof in8);
+      std::memcpy(&b0, bg + i, sizeof b0);
+      std::memcpy(&s0, sp + i, sizeof s0);
+      const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
+      const VecU16 ad = a >= b0 ? a - b0 : b0 - a;
+      VecU16 thr = s0 > sp_max ? all : s0 * kv;
+      thr = thr > thr_min ? thr : thr_min;
+      const VecU8 e = __builtin_convertvector(reinterpret_cast<VecU16>(ad > thr) & one, VecU8);
+      std::memcpy(f + i, &e, sizeof e);
+    }
+  }
+  for (; i < n; ++i) {
     const int ad = std::abs((in[i] << 8) - bg[i]);
     const int thr = std::max(min_thr_q8, (k_q4 * sp[i]) >> 4);
     f[i] = ad > thr ? 1 : 0;
   }
 }
 
-// Pass C: per sample update; fs[i] = 1 where the sample's pixel is foreground.
+
+// Rounded shifts of a magnitude D >= 0 in 16 bits, no overflow (the 32-bit forms below add first):
+// up(D) = (D + 2^(s-1)) >> s, down(D) = -((-D + 2^(s-1)) >> s) = (D + 2^(s-1) - 1) >> s (D >= 1).
+inline __attribute__((always_inline)) VecU16 round_up_shift(VecU16 d, int s) {
+  return s == 0 ? d : static_cast<VecU16>(((d >> (s - 1)) + 1) >> 1);
+}
+inline __attribute__((always_inline)) VecU16 round_down_shift(VecU16 d, int s) {
+  return s == 0 ? d : static_cast<VecU16>((((d - 1) >> (s - 1)) + 1) >> 1);
+}
+
+// Pass C: per sample update; fs[i] != 0 where the sample's pixel is foreground. Sixteen samples
+// per step in 16-bit lanes: |I - B| and the steps are computed as magnitudes with a sign (the
+// background never leaves [0, 0xFF00]: each step is at most the distance to I, so no clamp), the
+// tail with the same formula in int.
 HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
                        std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  int i = 0;
+  for (; i + kVecSamples <= n; i += kVecSamples) {
+    VecU8 in8, fs8, b8;
+    VecU16 b0, s0;
+    std::memcpy(&in8, in + i, sizeof in8);
+    std::memcpy(&fs8, fs + i, sizeof fs8);
+    std::memcpy(&b0, bg + i, sizeof b0);
+    std::memcpy(&s0, sp + i, sizeof s0);
+    const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
+    const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(fs8, VecU16) != 0);
+    const VecU16 up = reinterpret_cast<VecU16>(a >= b0);
+    const VecU16 d = up ? a - b0 : b0 - a;  // |I - B|, >= 1 where !up
+    const VecU16 step_b = up ? round_up_shift(d, sb) : round_down_shift(d, sb);
+    const VecU16 step_f = up ? round_up_shift(d, sf) : round_down_shift(d, sf);
+    const VecU16 step = fg ? step_f : step_b;
+    const VecU16 b = up ? b0 + step : b0 - step;
+    b8 = __builtin_convertvector((b + 128) >> 8, VecU8);
+    // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude.
+    const VecU16 grow = reinterpret_cast<VecU16>(d >= s0);
+    const VecU16 s_new = grow ? s0 + ((d - s0) >> sb) : s0 - ((((s0 - d) - 1) >> sb) + 1);
+    const VecU16 s1 = fg ? s0 : s_new;
+    std::memcpy(bg + i, &b, sizeof b);
+    std::memcpy(sp + i, &s1, sizeof s1);
+    std::memcpy(bg8 + i, &b8, sizeof b8);
+  }
   const int hb = (1 << sb) >> 1, hf = (1 << sf) >> 1;
-  for (int i = 0; i < n; ++i) {
+  for (; i < n; ++i) {
     const int diff = (in[i] << 8) - bg[i];
     const int step = fs[i] ? (diff + hf) >> sf : (diff + hb) >> sb;
     const int b = std::clamp(bg[i] + step, 0, 0xFF00);
@@ -112,18 +179,32 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
   }
 }
 
-// Pass B: a pixel is foreground when any channel is; returns the row's foreground pixels.
-template <int C>
-int combine_row(const std::uint8_t* __restrict f, std::uint8_t* __restrict fs, std::uint8_t* __restrict mask, int w) {
+// Pass B: a pixel is foreground when any channel is (mask 255); returns the row's foreground pixels.
+// With three channels the loads are a stride-3 group: still vectorised (shuffles), no branches.
+HC_VEC int combine_row3(const std::uint8_t* __restrict f, std::uint8_t* __restrict mask, int w) {
   int count = 0;
   for (int x = 0; x < w; ++x) {
-    std::uint8_t pf = 0;
-    for (int c = 0; c < C; ++c) pf = static_cast<std::uint8_t>(pf | f[x * C + c]);
-    for (int c = 0; c < C; ++c) fs[x * C + c] = pf;
+    const int pf = f[3 * x] | f[3 * x + 1] | f[3 * x + 2];
     mask[x] = pf ? kLabelForeground : kLabelBackground;
     count += pf;
   }
   return count;
+}
+HC_VEC int combine_row1(const std::uint8_t* __restrict f, std::uint8_t* __restrict mask, int w) {
+  int count = 0;
+  for (int x = 0; x < w; ++x) {
+    mask[x] = f[x] ? kLabelForeground : kLabelBackground;
+    count += f[x];
+  }
+  return count;
+}
+// The pixel's class for each of its three samples (fs[i] != 0: foreground).
+HC_VEC void expand_row3(const std::uint8_t* __restrict mask, std::uint8_t* __restrict fs, int w) {
+  for (int x = 0; x < w; ++x) {
+    fs[3 * x] = mask[x];
+    fs[3 * x + 1] = mask[x];
+    fs[3 * x + 2] = mask[x];
+  }
 }
 
 }  // namespace
@@ -159,10 +240,15 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
     const std::uint8_t* in = frame.row(y);
     exceed_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
-    count += static_cast<std::uint32_t>(s.c == 3 ? combine_row<3>(f, fs, fg_mask.row(y), s.w)
-                                                 : combine_row<1>(f, fs, fg_mask.row(y), s.w));
-    update_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, fs, rowlen, p.rate_shift_bg,
-               p.rate_shift_fg);
+    std::uint8_t* mask = fg_mask.row(y);
+    if (s.c == 3) {
+      count += static_cast<std::uint32_t>(combine_row3(f, mask, s.w));
+      expand_row3(mask, fs, s.w);
+    } else {
+      count += static_cast<std::uint32_t>(combine_row1(f, mask, s.w));
+    }
+    update_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
+               p.rate_shift_bg, p.rate_shift_fg);
   }
   s.fg_px = count;
   // A global change (gain step, lights switched): most pixels foreground at once for a few frames.

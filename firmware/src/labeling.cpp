@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 namespace hc::fw {
 
@@ -13,6 +14,27 @@ constexpr std::int64_t div_round(std::int64_t n, std::int64_t d) {  // d > 0
 }
 std::int32_t clamp32(std::int64_t v) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(v, -2000000000, 2000000000));
+}
+// First / last pixel of a row with a disparity (w / -1 when none), four pixels per step.
+int first_set(const std::uint16_t* d, int w) {
+  int x = 0;
+  for (std::uint64_t v = 0; x + 4 <= w; x += 4) {
+    std::memcpy(&v, d + x, sizeof v);
+    if (v != 0) break;
+  }
+  for (; x < w; ++x)
+    if (d[x] != 0) return x;
+  return w;
+}
+int last_set(const std::uint16_t* d, int lo, int w) {
+  int x = w - 1;
+  for (std::uint64_t v = 0; x - 3 >= lo; x -= 4) {
+    std::memcpy(&v, d + x - 3, sizeof v);
+    if (v != 0) break;
+  }
+  for (; x >= lo; --x)
+    if (d[x] != 0) return x;
+  return -1;
 }
 }  // namespace
 
@@ -57,6 +79,7 @@ struct Labeler::Storage {
   std::int32_t region_of[kMaxProvisionalLabels + 1];     // root label -> output region index, -1 = none
   std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
   std::int32_t root_of_region[hc::cap::kMaxRegions];
+  std::int16_t row_lo[hc::cap::kMaxHeight], row_hi[hc::cap::kMaxHeight];  // x extent of each row's disparities
 };
 
 Labeler::Labeler() = default;
@@ -101,28 +124,39 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
   const int step = p_.disparity_step_q4;
   const auto close = [step](int a, int b) { return std::abs(a - b) <= step; };
 
-  // Pass 1: provisional labels, equivalences, pixel counts.
+  // Pass 1: provisional labels, equivalences, pixel counts. Labels are written (and read) only
+  // within each row's extent [row_lo, row_hi] of disparities; outside it they are 0.
   for (int y = 0; y < h; ++y) {
     const std::uint16_t* d = disp.row(y);
-    const std::uint16_t* dn = y > 0 ? disp.row(y - 1) : nullptr;
+    const int lo = first_set(d, w), hi = last_set(d, lo, w);
+    s.row_lo[y] = static_cast<std::int16_t>(lo);
+    s.row_hi[y] = static_cast<std::int16_t>(hi);
+    const std::uint16_t* dn = y > 0 && s.row_hi[y - 1] >= s.row_lo[y - 1] ? disp.row(y - 1) : nullptr;
+    const int nlo = dn ? s.row_lo[y - 1] : 0, nhi = dn ? s.row_hi[y - 1] : -1;
     std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
-    const std::int32_t* labn = y > 0 ? lab - w : nullptr;
-    for (int x = 0; x < w; ++x) {
+    const std::int32_t* labn = lab - w;
+    for (int x = lo; x <= hi; ++x) {
       const int dv = d[x];
       if (dv == 0) {
         lab[x] = 0;
+        // Skip four pixels without disparity at a time.
+        for (std::uint64_t v = 0; x + 4 <= hi; x += 4) {
+          std::memcpy(&v, d + x + 1, sizeof v);
+          if (v != 0) break;
+          lab[x + 1] = lab[x + 2] = lab[x + 3] = lab[x + 4] = 0;
+        }
         continue;
       }
       std::int32_t l = 0;
       const auto consider = [&](std::int32_t nl, int nd) {
-        if (nl == 0 || !close(dv, nd)) return;
+        if (nl == 0 || nl == l || !close(dv, nd)) return;  // nl == l: already joined
         l = l == 0 ? nl : join(l, nl);
       };
-      if (x > 0) consider(lab[x - 1], d[x - 1]);
+      if (x > lo) consider(lab[x - 1], d[x - 1]);
       if (dn) {
-        if (x > 0) consider(labn[x - 1], dn[x - 1]);
-        consider(labn[x], dn[x]);
-        if (x + 1 < w) consider(labn[x + 1], dn[x + 1]);
+        if (x - 1 >= nlo && x - 1 <= nhi) consider(labn[x - 1], dn[x - 1]);
+        if (x >= nlo && x <= nhi) consider(labn[x], dn[x]);
+        if (x + 1 >= nlo && x + 1 <= nhi) consider(labn[x + 1], dn[x + 1]);
       }
       if (l == 0) {
         if (n_labels_ >= kMaxProvisionalLabels) {  // table full: this pixel stays unlabeled
@@ -178,16 +212,28 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
   for (int y = 0; y < h; ++y) {
     const std::uint16_t* d = disp.row(y);
     const std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      if (lab[x] == 0) continue;
-      const int r = s.region_of[lab[x]];
+    for (int x = s.row_lo[y]; x <= s.row_hi[y]; ++x) {
+      const std::int32_t l = lab[x];
+      if (l == 0) {  // no disparity means no label: skip four such pixels at a time
+        for (std::uint64_t v = 0; x + 4 <= s.row_hi[y]; x += 4) {
+          std::memcpy(&v, d + x + 1, sizeof v);
+          if (v != 0) break;
+        }
+        continue;
+      }
+      const int r = s.region_of[l];
       if (r < 0) continue;
+      // A run of pixels with the same label is added at once (same sums, fewer memory updates).
+      const int x0 = x;
+      std::int64_t sd = d[x];
+      while (x < s.row_hi[y] && lab[x + 1] == l) sd += d[++x];
+      const int n = x - x0 + 1;
       Region& g = out[r];
-      ++g.n_px;
-      s.sum_u[r] += x;
-      s.sum_v[r] += y;
-      s.sum_d[r] += d[x];
-      g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x));
+      g.n_px += n;
+      s.sum_u[r] += static_cast<std::int64_t>(x0 + x) * n / 2;
+      s.sum_v[r] += static_cast<std::int64_t>(y) * n;
+      s.sum_d[r] += sd;
+      g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x0));
       g.max_u = std::max<std::int16_t>(g.max_u, static_cast<std::int16_t>(x));
       g.min_v = std::min<std::int16_t>(g.min_v, static_cast<std::int16_t>(y));
       g.max_v = std::max<std::int16_t>(g.max_v, static_cast<std::int16_t>(y));
