@@ -1,4 +1,5 @@
 // firmware/src/bg_depth.cpp — drops foreground disparities that are not in front of the background surface.
+#pragma GCC optimize("O3")
 #include "firmware/bg_depth.hpp"
 
 namespace hc::fw {

@@ -1,4 +1,5 @@
 // firmware/src/region_colour.cpp — mean colour of a measurement's pixels.
+#pragma GCC optimize("O3")
 #include "firmware/region_colour.hpp"
 
 #include <algorithm>

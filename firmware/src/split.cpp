@@ -1,4 +1,5 @@
 // firmware/src/split.cpp — column-profile splitting of regions that hold several people side by side.
+#pragma GCC optimize("O3")
 #include "firmware/split.hpp"
 
 #include <algorithm>

@@ -1,8 +1,10 @@
 // firmware/src/subpixel.cpp — equiangular sub-pixel fit on SAD costs at the census winner and its neighbours.
+#pragma GCC optimize("O3")
 #include "firmware/subpixel.hpp"
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 
 namespace hc::fw {
 
@@ -17,6 +19,14 @@ void refine_subpixel(ImageView<const std::uint8_t> left, ImageView<const std::ui
     std::uint16_t* out = disparity_q4.row(y);
     const std::uint16_t* nr = only_near ? near_q4.row(y) : nullptr;
     for (int x = r; x < w - r; ++x) {
+      if (x + 4 <= w - r) {  // skip four empty pixels at a time (most of the image has no disparity)
+        std::uint64_t four;
+        std::memcpy(&four, out + x, sizeof four);
+        if (four == 0) {
+          x += 3;
+          continue;
+        }
+      }
       if (out[x] == 0) continue;
       if (nr && (nr[x] == 0 || std::abs(static_cast<int>(out[x]) - nr[x]) > band_q4)) continue;
       const int D = (out[x] + 8) >> 4;
