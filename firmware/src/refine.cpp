@@ -1,4 +1,5 @@
 // firmware/src/refine.cpp — Gauss-Newton refinement of a region's disparity on the grey images.
+#pragma GCC optimize("O3")
 #include "firmware/refine.hpp"
 
 #include <algorithm>
