@@ -250,11 +250,15 @@ HC_VEC int census_span(const std::uint8_t* __restrict r0, const std::uint8_t* __
     std::memcpy(&v, p, sizeof v);
     return v;
   };
+  // Bit masks as vectors (lane k of bit[j] = 1 << j): a scalar operand with a run-time shift is
+  // rejected at -O0 (GCC cannot prove that the int fits the lane).
+  VecU8x32 bit[8];
+  for (int j = 0; j < 8; ++j) std::memset(&bit[j], 1 << j, sizeof bit[j]);
   const auto bits4 = [&](const std::uint8_t* rr, VecU8x32 cv, int shift) {
-    const VecU8x32 b0 = reinterpret_cast<VecU8x32>(ld(rr - 3) < cv) & static_cast<std::uint8_t>(1 << shift);
-    const VecU8x32 b1 = reinterpret_cast<VecU8x32>(ld(rr - 1) < cv) & static_cast<std::uint8_t>(2 << shift);
-    const VecU8x32 b2 = reinterpret_cast<VecU8x32>(ld(rr + 1) < cv) & static_cast<std::uint8_t>(4 << shift);
-    const VecU8x32 b3 = reinterpret_cast<VecU8x32>(ld(rr + 3) < cv) & static_cast<std::uint8_t>(8 << shift);
+    const VecU8x32 b0 = reinterpret_cast<VecU8x32>(ld(rr - 3) < cv) & bit[shift];
+    const VecU8x32 b1 = reinterpret_cast<VecU8x32>(ld(rr - 1) < cv) & bit[shift + 1];
+    const VecU8x32 b2 = reinterpret_cast<VecU8x32>(ld(rr + 1) < cv) & bit[shift + 2];
+    const VecU8x32 b3 = reinterpret_cast<VecU8x32>(ld(rr + 3) < cv) & bit[shift + 3];
     return (b0 | b1) | (b2 | b3);
   };
   int i = 0;
