@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "firmware/capacity.hpp"
+
 namespace hc::fw {
 
 namespace {
@@ -34,6 +36,7 @@ std::int32_t refine_disparity_q8(ImageView<const std::uint8_t> left, ImageView<c
   std::int64_t d0_q12 = static_cast<std::int64_t>(r.disparity_q8) * 16, d1_q12 = 0;
   // Large regions (near people at 640x480) use every other row: still hundreds of pixels.
   const int ystep = r.n_px > p.row_step_px ? 2 : 1;
+  std::int32_t sl[hc::cap::kMaxWidth], sr[hc::cap::kMaxWidth];  // one row of smoothed samples each
   for (int it = 0; it < p.iterations; ++it) {
     std::int64_t a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
     int used = 0;
@@ -41,16 +44,20 @@ std::int32_t refine_disparity_q8(ImageView<const std::uint8_t> left, ImageView<c
       const std::uint16_t* dq = disparity_q4.row(y);
       const std::int64_t dv = y - vc;
       const std::int32_t d_row_q8 = static_cast<std::int32_t>((d0_q12 + d1_q12 * dv) / 16);
+      // The row's smoothed samples once: left at x0-1 .. x1+1, right where x - d lands.
+      const int rlo = std::max(1, x0 - (d_row_q8 >> 8) - 1), rhi = std::min(w - 2, x1 - (d_row_q8 >> 8) + 1);
+      for (int x = x0 - 1; x <= x1 + 1; ++x) sl[x] = smooth16(left, x, y);
+      for (int x = rlo; x <= rhi; ++x) sr[x] = smooth16(right, x, y);
       for (int x = x0; x <= x1; ++x) {
         if (dq[x] == 0 || std::abs(static_cast<std::int32_t>(dq[x]) - mean_q4) > p.tolerance_q4) continue;
         const std::int32_t xr_q8 = x * 256 - d_row_q8;
         if (xr_q8 < 256) continue;
         const std::int32_t xi = xr_q8 >> 8, a = xr_q8 & 255;
-        if (xi + 2 >= w) continue;
-        const std::int32_t rv = smooth16(right, xi, y) * (256 - a) + smooth16(right, xi + 1, y) * a;
-        const std::int32_t e = rv - smooth16(left, x, y) * 256;
+        if (xi + 2 >= w || xi < rlo || xi + 1 > rhi) continue;
+        const std::int32_t rv = sr[xi] * (256 - a) + sr[xi + 1] * a;
+        const std::int32_t e = rv - sl[x] * 256;
         if (e > max_e || e < -max_e) continue;
-        const std::int64_t g = smooth16(left, x + 1, y) - smooth16(left, x - 1, y);  // 2 * 16 * gradient
+        const std::int64_t g = sl[x + 1] - sl[x - 1];  // 2 * 16 * gradient
         const std::int64_t gg = g * g, ge = g * e;
         a00 += gg;
         a01 += gg * dv;
