@@ -226,6 +226,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
   d.measurements = p.n_meas;
   d.label_overflow_px = p.labeler.overflow_px();
   d.dropped_regions = p.labeler.dropped_regions();
+  d.bg_depth_dropped_px = p.bg_depth_dropped;
   d.track_table_full = p.tracker.table_full();
   d.ambiguous_updates = p.tracker.ambiguous();
   d.bad_covariance = p.tracker.bad_covariance();

@@ -89,6 +89,7 @@ struct PipelineDiagnostics {
   int measurements = 0;                 // of them, person-sized (offered to the tracker)
   std::uint32_t label_overflow_px = 0;  // last frame: pixels left unlabeled (label table full)
   std::uint32_t dropped_regions = 0;    // last frame: regions beyond kMaxRegions
+  std::uint32_t bg_depth_dropped_px = 0;  // last frame: foreground disparities on or behind the background
   std::uint32_t track_table_full = 0;   // since init: new people not tracked (table full)
   std::uint32_t ambiguous_updates = 0;  // since init: predict-only updates (merged measurement)
   std::uint32_t bad_covariance = 0;     // since init: tracks dropped for a non-positive covariance
