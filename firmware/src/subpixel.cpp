@@ -18,14 +18,21 @@ void refine_subpixel(ImageView<const std::uint8_t> left, ImageView<const std::ui
   for (int y = r; y < h - r; ++y) {
     std::uint16_t* out = disparity_q4.row(y);
     const std::uint16_t* nr = only_near ? near_q4.row(y) : nullptr;
-    for (int x = r; x < w - r; ++x) {
-      if (x + 4 <= w - r) {  // skip four empty pixels at a time (most of the image has no disparity)
-        std::uint64_t four;
-        std::memcpy(&four, out + x, sizeof four);
-        if (four == 0) {
-          x += 3;
-          continue;
-        }
+    // The row's extent of disparities, four pixels at a time from both ends (most rows are empty).
+    const auto zero4 = [&](int x) {
+      std::uint64_t four;
+      std::memcpy(&four, out + x, sizeof four);
+      return four == 0;
+    };
+    int lo = r, hi = w - r - 1;
+    while (lo + 3 <= hi && zero4(lo)) lo += 4;
+    while (lo <= hi && out[lo] == 0) ++lo;
+    while (hi - 3 >= lo && zero4(hi - 3)) hi -= 4;
+    while (hi >= lo && out[hi] == 0) --hi;
+    for (int x = lo; x <= hi; ++x) {
+      if (x + 4 <= hi + 1 && zero4(x)) {  // skip four empty pixels at a time
+        x += 3;
+        continue;
       }
       if (out[x] == 0) continue;
       if (nr && (nr[x] == 0 || std::abs(static_cast<int>(out[x]) - nr[x]) > band_q4)) continue;
