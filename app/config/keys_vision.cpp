@@ -46,6 +46,8 @@ static const KeyDesc kVisionKeys[] = {
      "drop foreground disparities not in front of the background surface (shadows, reflections); the background is matched once when learning ends"},
     {"vision.bg_depth.margin_px", KeyType::real, "0.0625", 0, 16, nullptr,
      "a foreground pixel must be at least this much nearer (larger disparity) than the background there, px"},
+    {"vision.bg_depth.max_range_mm", KeyType::integer, "0", 0, 1000000, nullptr,
+     "the depth test applies only where the background is nearer than this; farther, people stand too little in front of it to tell, mm (0 = everywhere)"},
     {"vision.bg_depth.margin_pct", KeyType::integer, "0", 0, 100, nullptr,
      "... and at least this share of the background's disparity, %"},
 };
@@ -90,6 +92,7 @@ bool apply_vision_keys(const Config& cfg, fw::PipelineConfig& out, std::string& 
   out.bg_depth.enabled = cfg.get_bool("vision.bg_depth.enabled");
   out.bg_depth.margin_q4 = static_cast<int>(std::lround(cfg.get_real("vision.bg_depth.margin_px") * 16));
   out.bg_depth.margin_pct = static_cast<int>(cfg.get_int("vision.bg_depth.margin_pct"));
+  out.bg_depth_max_range_mm = static_cast<double>(cfg.get_int("vision.bg_depth.max_range_mm"));
   return true;
 }
 

@@ -17,7 +17,7 @@ std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, Image
     std::uint16_t* d = disparity_q4.row(y);
     const std::uint16_t* b = background_q4.row(y);
     if (p.margin_pct == 0) {  // the default: a constant margin, branch-free (vectorises)
-      const std::int32_t m = p.margin_q4;
+      const std::int32_t m = p.margin_q4, minb = p.min_background_q4 > 0 ? p.min_background_q4 : 1;
       std::uint32_t row_dropped = 0;
       // Only the row's extent of disparities (most rows are empty), four pixels at a time.
       const auto zero4 = [&](int x) {
@@ -30,7 +30,7 @@ std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, Image
       while (hi - 3 >= lo && zero4(hi - 3)) hi -= 4;
       for (int x = lo; x <= hi; ++x) {
         const std::int32_t dv = d[x], bv = b[x];
-        const bool drop = dv != 0 && bv != 0 && dv <= bv + m;
+        const bool drop = dv != 0 && bv >= minb && dv <= bv + m;
         row_dropped += drop;
         d[x] = static_cast<std::uint16_t>(drop ? 0 : dv);
       }
@@ -38,7 +38,7 @@ std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, Image
       continue;
     }
     for (int x = 0; x < w; ++x) {
-      if (d[x] == 0 || b[x] == 0) continue;
+      if (d[x] == 0 || b[x] == 0 || b[x] < p.min_background_q4) continue;
       const std::int32_t pct = b[x] * p.margin_pct / 100;
       const std::int32_t margin = pct > p.margin_q4 ? pct : p.margin_q4;
       if (static_cast<std::int32_t>(d[x]) <= b[x] + margin) {

@@ -62,6 +62,9 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   p.cfg.stereo.max_disparity = cfg.max_disparity;
   p.geo = StereoGeometry::make(cfg.baseline_mm, cfg.focal_px, cfg.cx_px, cfg.cy_px);
   if (cfg.n_lines > 0) set_up_from_floor(cfg.lines[0], p.cfg.label);
+  if (cfg.bg_depth_max_range_mm > 0)  // disparity of the farthest background the depth test judges
+    p.cfg.bg_depth.min_background_q4 =
+        static_cast<int>(std::lround(16.0 * cfg.focal_px * cfg.baseline_mm / cfg.bg_depth_max_range_mm));
   const int w = cfg.width, h = cfg.height;
   if (!p.bg_left.init(w, h, cfg.channels, cfg.background) || !p.bg_right.init(w, h, cfg.channels, cfg.background))
     return PipelineStatus::bad_parameter;

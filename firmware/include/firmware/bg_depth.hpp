@@ -17,6 +17,11 @@ struct BgDepthParams {
   bool enabled = true;
   int margin_q4 = 1;     // keep a pixel only when d > d_background + margin (1/16 px) ...
   int margin_pct = 0;    // ... and the margin is at least this share of d_background (0 = none)
+  // Only where the background is nearer than a range: far away a person stands too little in front
+  // of the surface behind to tell apart (at 16-20 m the test dropped most of a person). Set by the
+  // pipeline from max_range_mm and the camera geometry; pixels whose background disparity is below
+  // it are kept.
+  int min_background_q4 = 0;
 };
 
 // disparity_q4 is edited in place; background_q4 == 0 (no background disparity there: no texture,

@@ -33,6 +33,7 @@ struct PipelineConfig {
   StereoParams stereo;
   SubpixelParams subpixel;
   BgDepthParams bg_depth;
+  double bg_depth_max_range_mm = 0;  // the depth test applies where the background is nearer (0 = everywhere)
   LabelParams label;
   RefineParams refine;
   SplitParams split;

@@ -88,6 +88,12 @@ TEST(BgDepth, DropsWhatLiesOnOrBehindTheBackgroundKeepsWhatStandsInFront) {
   EXPECT_EQ(d[5 * kW + 12], 56);
   EXPECT_EQ(d[5 * kW + 13], 0);
   EXPECT_EQ(d[5 * kW + 70], 40);
+  // A range limit: backgrounds farther than it (disparity below min_background_q4) are not judged.
+  d[5 * kW + 10] = 48;
+  BgDepthParams near_only;
+  near_only.min_background_q4 = 64;  // the floor at 3 px is beyond the range
+  EXPECT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, near_only), 0u);
+  EXPECT_EQ(d[5 * kW + 10], 48);
   // The relative margin: 20 % of 3 px = 0.6 px drops the person too.
   d[5 * kW + 12] = 56;
   p.margin_pct = 20;
