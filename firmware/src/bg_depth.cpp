@@ -2,8 +2,6 @@
 #pragma GCC optimize("O3")
 #include "firmware/bg_depth.hpp"
 
-#include <cstring>
-
 namespace hc::fw {
 
 std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, ImageView<const std::uint16_t> background_q4,
@@ -19,15 +17,8 @@ std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, Image
     if (p.margin_pct == 0) {  // the default: a constant margin, branch-free (vectorises)
       const std::int32_t m = p.margin_q4, minb = p.min_background_q4 > 0 ? p.min_background_q4 : 1;
       std::uint32_t row_dropped = 0;
-      // Only the row's extent of disparities (most rows are empty), four pixels at a time.
-      const auto zero4 = [&](int x) {
-        std::uint64_t four;
-        std::memcpy(&four, d + x, sizeof four);
-        return four == 0;
-      };
-      int lo = 0, hi = w - 1;
-      while (lo + 3 <= hi && zero4(lo)) lo += 4;
-      while (hi - 3 >= lo && zero4(hi - 3)) hi -= 4;
+      int lo = 0, hi = w - 1;  // only the row's extent of disparities (most rows are empty)
+      nonzero_extent(d, lo, hi);
       for (int x = lo; x <= hi; ++x) {
         const std::int32_t dv = d[x], bv = b[x];
         const bool drop = dv != 0 && bv >= minb && dv <= bv + m;

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <cstring>
 
 namespace hc::fw {
 
@@ -18,19 +17,10 @@ void refine_subpixel(ImageView<const std::uint8_t> left, ImageView<const std::ui
   for (int y = r; y < h - r; ++y) {
     std::uint16_t* out = disparity_q4.row(y);
     const std::uint16_t* nr = only_near ? near_q4.row(y) : nullptr;
-    // The row's extent of disparities, four pixels at a time from both ends (most rows are empty).
-    const auto zero4 = [&](int x) {
-      std::uint64_t four;
-      std::memcpy(&four, out + x, sizeof four);
-      return four == 0;
-    };
-    int lo = r, hi = w - r - 1;
-    while (lo + 3 <= hi && zero4(lo)) lo += 4;
-    while (lo <= hi && out[lo] == 0) ++lo;
-    while (hi - 3 >= lo && zero4(hi - 3)) hi -= 4;
-    while (hi >= lo && out[hi] == 0) --hi;
+    int lo = r, hi = w - r - 1;  // the row's extent of disparities (most rows are empty)
+    nonzero_extent(out, lo, hi);
     for (int x = lo; x <= hi; ++x) {
-      if (x + 4 <= hi + 1 && zero4(x)) {  // skip four empty pixels at a time
+      if (x + 4 <= hi + 1 && zero_u16x4(out + x)) {  // skip four empty pixels at a time
         x += 3;
         continue;
       }

@@ -2,6 +2,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace hc::fw {
 
@@ -42,5 +43,21 @@ class StaticImage {
   int width_ = 0;
   int height_ = 0;
 };
+
+// Are the four 16-bit values at p all zero? (One 64-bit load.)
+inline bool zero_u16x4(const std::uint16_t* p) {
+  std::uint64_t four;
+  std::memcpy(&four, p, sizeof four);
+  return four == 0;
+}
+
+// Narrows [lo, hi] to the first and last non-zero value of a 16-bit row (e.g. a disparity row,
+// mostly empty), four values at a time from both ends. lo > hi afterwards when there is none.
+inline void nonzero_extent(const std::uint16_t* row, int& lo, int& hi) {
+  while (lo + 3 <= hi && zero_u16x4(row + lo)) lo += 4;
+  while (lo <= hi && row[lo] == 0) ++lo;
+  while (hi - 3 >= lo && zero_u16x4(row + hi - 3)) hi -= 4;
+  while (hi >= lo && row[hi] == 0) --hi;
+}
 
 }  // namespace hc::fw
