@@ -161,7 +161,11 @@ int cmd_eval(int argc, char** argv) {
         images_compared += any;
         return true;
       },
-      pcfg, err);
+      pcfg, err,
+      [&](const fw::PipelineOutput& out, const fw::Pipeline& pipe) {  // crossings still pending at the end
+        for (int i = 0; i < out.n_events; ++i)
+          ++counted[{pipe.config().lines[out.events[i].line].name, out.events[i].direction == fw::Direction::in}];
+      });
   if (frames < 0) {
     std::fprintf(stderr, "headcount eval: %s\n", err.c_str());
     return 1;

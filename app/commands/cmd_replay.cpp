@@ -178,9 +178,11 @@ int cmd_replay(int argc, char** argv) {
     std::fprintf(stderr, "headcount replay: %s\n", e.c_str());
     return 1;
   }
+  std::uint32_t last_frame = 0;
   const long frames = run_replay(
       o,
       [&](std::uint32_t frame, const fw::PipelineOutput& out, const fw::Pipeline& pipe) {
+        last_frame = frame;
         if (!dump.empty()) {
           char name[32];
           std::snprintf(name, sizeof name, "/disparity/%06u.pgm", frame);
@@ -233,7 +235,16 @@ int cmd_replay(int argc, char** argv) {
         for (int z = 0; z < out.n_zones; ++z) occ_max[z] = std::max<int>(occ_max[z], out.zone_occupancy[z]);
         return true;
       },
-      pcfg, err);
+      pcfg, err,
+      [&](const fw::PipelineOutput& out, const fw::Pipeline& pipe) {  // crossings still pending at the end
+        for (int i = 0; i < out.n_events; ++i) {
+          const fw::CrossingEvent& e = out.events[i];
+          (e.direction == fw::Direction::in ? in_count : out_count)[e.line] += 1;
+          if (events)
+            std::fprintf(events, "%u,%u,%s,%s\n", last_frame, e.track_id, pipe.config().lines[e.line].name,
+                         e.direction == fw::Direction::in ? "in" : "out");
+        }
+      });
   if (tracks) std::fclose(tracks);
   if (events) std::fclose(events);
   if (frames < 0) {

@@ -39,7 +39,8 @@ bool make_replay_config(const ReplayOptions& o, Config& cfg, hal::CameraInfo& in
   return make_pipeline_config(cfg, info, pcfg, err);
 }
 
-long run_replay(const ReplayOptions& o, const ReplayFrameFn& fn, fw::PipelineConfig& pcfg, std::string& err) {
+long run_replay(const ReplayOptions& o, const ReplayFrameFn& fn, fw::PipelineConfig& pcfg, std::string& err,
+                const ReplayEndFn& at_end) {
   Config cfg;
   hal::CameraInfo info;
   if (!make_replay_config(o, cfg, info, pcfg, err)) return -1;
@@ -74,7 +75,11 @@ long run_replay(const ReplayOptions& o, const ReplayFrameFn& fn, fw::PipelineCon
     in.timestamp_us = f.timestamp_us;
     pipe->step(in, *out, nullptr);
     ++n;
-    if (!fn(f.sequence, *out, *pipe)) break;
+    if (!fn(f.sequence, *out, *pipe)) return n;
+  }
+  if (at_end) {
+    pipe->finish(*out);
+    at_end(*out, *pipe);
   }
   return n;
 }

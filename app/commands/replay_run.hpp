@@ -30,6 +30,10 @@ using ReplayFrameFn = std::function<bool(std::uint32_t frame, const fw::Pipeline
 
 // Plays the whole directory through a fresh pipeline. Returns the number of frames processed,
 // or -1 with err set.
-long run_replay(const ReplayOptions& o, const ReplayFrameFn& fn, fw::PipelineConfig& pcfg_out, std::string& err);
+// at_end (optional) gets, after the last frame, the crossings still pending then (Pipeline::finish):
+// out holds only events.
+using ReplayEndFn = std::function<void(const fw::PipelineOutput& out, const fw::Pipeline& pipe)>;
+long run_replay(const ReplayOptions& o, const ReplayFrameFn& fn, fw::PipelineConfig& pcfg_out, std::string& err,
+                const ReplayEndFn& at_end = {});
 
 }  // namespace hc::app

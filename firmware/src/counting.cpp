@@ -70,7 +70,8 @@ std::int32_t Counter::height_above_floor(int line, const Vec3Mm& head) const {
   return static_cast<std::int32_t>((h_q16 < 0 ? -h_q16 : h_q16) >> 16);
 }
 
-int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity) {
+int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity,
+                     bool measured) {
   if (slot < 0 || slot >= hc::cap::kMaxTracks || id == 0) return 0;
   Slot& s = slots_[slot];
   if (s.id != id) {  // a new person in this row: fresh sides, or the sides of a track just lost nearby
@@ -94,7 +95,12 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
       }
     }
     if (best >= 0) {
-      for (int k = 0; k < hc::cap::kMaxLines; ++k) s.side[k] = lost_[best].side[k];
+      for (int k = 0; k < hc::cap::kMaxLines; ++k) {
+        s.side[k] = lost_[best].side[k];
+        s.pending[k] = lost_[best].pending[k];
+        s.pending_frame[k] = lost_[best].pending_frame[k];
+        s.pending_pos[k] = lost_[best].pending_pos[k];
+      }
       lost_[best] = Lost{};
       ++handovers_;
     } else {
@@ -126,35 +132,114 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
     std::int8_t now = s.side[li];
     if (s_mm >= g.hysteresis_mm) now = 1;
     else if (s_mm <= -g.hysteresis_mm) now = -1;
-    if (now == s.side[li]) continue;
-    const std::int8_t before = s.side[li];
-    s.side[li] = now;
-    if (before == 0 || !within) continue;  // first side seen, or passing beside the segment
-    if (g.min_height_mm > 0 && height_above_floor(li, head) < g.min_height_mm) continue;
-    if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), now > 0};
+    if (now != s.side[li]) {
+      const std::int8_t before = s.side[li];
+      s.side[li] = now;
+      if (s.pending[li] != 0) {
+        s.pending[li] = 0;  // back on the side it came from, unconfirmed: nothing was crossed
+        ++pending_dropped_;
+        continue;
+      }
+      if (before == 0 || !within) continue;  // first side seen, or passing beside the segment
+      if (g.min_height_mm > 0 && height_above_floor(li, head) < g.min_height_mm) continue;
+      if (!measured) {
+        s.pending[li] = now;
+        s.pending_frame[li] = frame_;
+        s.pending_pos[li] = pos;
+        continue;
+      }
+      remember(li, now, pos);
+      if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), now > 0};
+    } else if (s.pending[li] != 0 && measured && s_mm * s.pending[li] > 0) {
+      // Measured past the line: the crossing made while predicted only is confirmed.
+      remember(li, s.pending[li], s.pending_pos[li]);
+      if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), s.pending[li] > 0};
+      s.pending[li] = 0;
+    }
   }
   return n;
 }
 
-void Counter::end_frame() {
+void Counter::remember(int line, std::int8_t dir, const Vec3Mm& pos) {
+  recent_[recent_next_] = {frame_, static_cast<std::uint8_t>(line), dir, pos};
+  recent_next_ = (recent_next_ + 1) % kRecent;
+}
+
+bool Counter::counted_nearby(int line, std::int8_t dir, std::uint32_t frame, const Vec3Mm& pos) const {
+  for (const Counted& c : recent_) {
+    if (c.frame == 0 || c.line != line || c.dir != dir) continue;
+    const std::uint32_t df = c.frame > frame ? c.frame - frame : frame - c.frame;
+    if (df > static_cast<std::uint32_t>(kRecountFrames)) continue;
+    const std::int64_t dx = pos.x_mm - c.pos.x_mm, dy = pos.y_mm - c.pos.y_mm, dz = pos.z_mm - c.pos.z_mm;
+    if (dx * dx + dy * dy + dz * dz <= std::int64_t{kRecountMm} * kRecountMm) return true;
+  }
+  return false;
+}
+
+int Counter::flush(Crossing* out, std::uint32_t* ids, int capacity) {
+  for (Slot& s : slots_) s.seen = false;  // retire every live track into the hand-over table
+  int n = end_frame(out, ids, capacity);
+  frame_ += kHandoverFrames;  // and let every record fall due
+  n += end_frame(out + n, ids ? ids + n : nullptr, capacity - n);
+  return n;
+}
+
+int Counter::end_frame(Crossing* out, std::uint32_t* ids, int capacity) {
+  int n = 0;
+  // Pending crossings of lost tracks nobody inherited: counted now, unless already counted by another track.
+  for (Lost& l : lost_) {
+    if (l.frame == 0 || frame_ - l.frame < static_cast<std::uint32_t>(kHandoverFrames)) continue;
+    for (int k = 0; k < n_lines_; ++k) {
+      if (l.pending[k] == 0) continue;
+      if (counted_nearby(k, l.pending[k], l.pending_frame[k], l.pending_pos[k])) {
+        ++pending_dropped_;
+      } else {
+        if (n >= capacity) continue;  // no room this frame: stays pending until the next
+        remember(k, l.pending[k], l.pending_pos[k]);
+        out[n] = {static_cast<std::uint8_t>(k), l.pending[k] > 0};
+        if (ids) ids[n] = l.id;
+        ++n;
+      }
+      l.pending[k] = 0;
+    }
+    bool any = false;
+    for (const std::int8_t p : l.pending) any = any || p != 0;
+    if (!any) l = Lost{};
+  }
   for (Slot& s : slots_) {
     if (s.id == 0 || s.seen) continue;
-    // Retire into the hand-over table (oldest record replaced when full).
-    int slot = 0;
-    for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
-      if (lost_[i].frame == 0 || frame_ - lost_[i].frame > kHandoverFrames) {
-        slot = i;
-        break;
+    // Retire into the hand-over table. When full, the oldest record without a pending crossing is
+    // replaced (one with a pending crossing only if all have one: that crossing is then not counted).
+    int slot = -1;
+    for (int i = 0; i < hc::cap::kMaxTracks && slot < 0; ++i)
+      if (lost_[i].frame == 0) slot = i;
+    if (slot < 0) {
+      slot = 0;
+      for (int i = 1; i < hc::cap::kMaxTracks; ++i) {
+        bool pi = false, ps = false;
+        for (int k = 0; k < n_lines_; ++k) {
+          pi = pi || lost_[i].pending[k] != 0;
+          ps = ps || lost_[slot].pending[k] != 0;
+        }
+        if ((ps && !pi) || (ps == pi && lost_[i].frame < lost_[slot].frame)) slot = i;
       }
-      if (lost_[i].frame < lost_[slot].frame) slot = i;
+      for (const std::int8_t p : lost_[slot].pending) pending_dropped_ += p != 0;
     }
-    lost_[slot].frame = frame_;
-    lost_[slot].last = s.last;
-    lost_[slot].vel = s.vel;
-    for (int k = 0; k < hc::cap::kMaxLines; ++k) lost_[slot].side[k] = s.side[k];
+    Lost& l = lost_[slot];
+    l.frame = frame_;
+    l.id = s.id;
+    l.last = s.last;
+    l.vel = s.vel;
+    for (int k = 0; k < hc::cap::kMaxLines; ++k) {
+      l.side[k] = s.side[k];
+      l.pending[k] = s.pending[k];
+      l.pending_frame[k] = s.pending_frame[k];
+      l.pending_pos[k] = s.pending_pos[k];
+    }
     s = Slot{};
   }
   ++frame_;
+  return n;
 }
 
 }  // namespace hc::fw

@@ -172,7 +172,7 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     if (!t.confirmed) continue;
     ++out.people_tracked;
     Counter::Crossing cr[hc::cap::kMaxLines];
-    const int n = p.counter.observe(i, t.id, r.pos, t.head_mm, cr, hc::cap::kMaxLines);
+    const int n = p.counter.observe(i, t.id, r.pos, t.head_mm, cr, hc::cap::kMaxLines, t.updated);
     for (int k = 0; k < n && out.n_events < kMaxEventsPerFrame; ++k) {
       CrossingEvent& e = out.events[out.n_events++];
       e.line = cr[k].line;
@@ -182,7 +182,17 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     for (int z = 0; z < p.cfg.n_zones; ++z)
       if (Counter::in_zone(p.cfg.zones[z], r.pos)) ++out.zone_occupancy[z];
   }
-  p.counter.end_frame();
+  {
+    Counter::Crossing cr[hc::cap::kMaxLines];
+    std::uint32_t ids[hc::cap::kMaxLines];
+    const int n = p.counter.end_frame(cr, ids, hc::cap::kMaxLines);
+    for (int k = 0; k < n && out.n_events < kMaxEventsPerFrame; ++k) {
+      CrossingEvent& e = out.events[out.n_events++];
+      e.line = cr[k].line;
+      e.direction = cr[k].in ? Direction::in : Direction::out;
+      e.track_id = ids[k];
+    }
+  }
   const std::uint64_t t6 = now();
   if (now_us) {
     out.times.background_us = us(t0, t1);
@@ -191,6 +201,20 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     out.times.label_us = us(t3, t4);
     out.times.track_us = us(t4, t5);
     out.times.count_us = us(t5, t6);
+  }
+}
+
+void Pipeline::finish(PipelineOutput& out) {
+  out = PipelineOutput{};
+  if (!impl_) return;
+  Counter::Crossing cr[kMaxEventsPerFrame];
+  std::uint32_t ids[kMaxEventsPerFrame];
+  const int n = impl_->counter.flush(cr, ids, kMaxEventsPerFrame);
+  for (int k = 0; k < n; ++k) {
+    CrossingEvent& e = out.events[out.n_events++];
+    e.line = cr[k].line;
+    e.direction = cr[k].in ? Direction::in : Direction::out;
+    e.track_id = ids[k];
   }
 }
 
@@ -234,6 +258,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
   d.ambiguous_updates = p.tracker.ambiguous();
   d.bad_covariance = p.tracker.bad_covariance();
   d.handovers = p.counter.handovers();
+  d.pending_dropped = p.counter.pending_dropped();
   return d;
 }
 

@@ -55,6 +55,8 @@ class Counter {
  public:
   static constexpr int kHandoverFrames = 30;
   static constexpr std::int32_t kHandoverMm = 700;
+  static constexpr int kRecountFrames = 30;
+  static constexpr std::int32_t kRecountMm = 700;
   struct Crossing {
     std::uint8_t line;
     bool in;  // true: out -> in
@@ -67,11 +69,24 @@ class Counter {
   // A confirmed track in table row `slot` at `pos` (centre of gravity) whose head (top of its region)
   // is at `head`. The height filter takes the person's height as the head's distance from the line's
   // floor plane P (so it needs no camera tilt). Writes up to `capacity` crossings; returns how many.
-  int observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity);
+  // `measured`: the track was updated by a measurement this frame (false: predicted only). A crossing
+  // made while predicted only is held pending: counted as soon as a measurement (of this track, or of
+  // the track that inherits it by hand-over) shows the person on the new side; dropped when the track
+  // comes back on the old side; and when the track is lost with nobody inheriting it, counted by
+  // end_frame() kHandoverFrames later unless another track counted the same line and direction within
+  // kRecountMm and kRecountFrames of it (then the coasting track was a second track on a person already
+  // counted, as after an ID swap).
+  int observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity,
+              bool measured = true);
   // Height of `head` above line `line`'s floor plane, mm.
   std::int32_t height_above_floor(int line, const Vec3Mm& head) const;
-  // Call once per frame after every observe(): rows not observed this frame are retired.
-  void end_frame();
+  // Call once per frame after every observe(): rows not observed this frame are retired. Writes the
+  // pending crossings of lost tracks that are due (up to `capacity`, the rest wait a frame); returns
+  // how many, with the lost track's id in `ids`.
+  int end_frame(Crossing* out = nullptr, std::uint32_t* ids = nullptr, int capacity = 0);
+  // End of a recording: every pending crossing (of live and of lost tracks) is settled now by the
+  // rule of end_frame(), as if its track had just been lost for good. Returns how many are counted.
+  int flush(Crossing* out, std::uint32_t* ids, int capacity);
   // Occupancy of zone z given the positions of the confirmed tracks.
   static bool in_zone(const ZoneDef& z, const Vec3Mm& p) {
     return p.x_mm >= z.min.x_mm && p.x_mm <= z.max.x_mm && p.y_mm >= z.min.y_mm && p.y_mm <= z.max.y_mm &&
@@ -81,6 +96,7 @@ class Counter {
   void line_coords(int line, const Vec3Mm& p, std::int64_t& s_mm, bool& within) const;
   int n_lines() const { return n_lines_; }
   std::uint32_t handovers() const { return handovers_; }
+  std::uint32_t pending_dropped() const { return pending_dropped_; }  // predicted-only crossings not counted
 
  private:
   struct Geo {
@@ -97,18 +113,39 @@ class Counter {
     Vec3Mm vel;                // smoothed velocity, mm per frame x 16
     std::int32_t observed = 0;  // frames observed
     std::int8_t side[hc::cap::kMaxLines] = {};  // 0 unknown, +1 in, -1 out
+    std::int8_t pending[hc::cap::kMaxLines] = {};  // crossing made while predicted only: +1 in, -1 out, 0 none
+    std::uint32_t pending_frame[hc::cap::kMaxLines] = {};
+    Vec3Mm pending_pos[hc::cap::kMaxLines];
   };
   struct Lost {
     std::uint32_t frame = 0;  // frame_ when lost; 0 = empty
+    std::uint32_t id = 0;
     Vec3Mm last, vel;
     std::int8_t side[hc::cap::kMaxLines] = {};
+    std::int8_t pending[hc::cap::kMaxLines] = {};
+    std::uint32_t pending_frame[hc::cap::kMaxLines] = {};
+    Vec3Mm pending_pos[hc::cap::kMaxLines];
   };
+  // Crossings counted recently (ring of kRecent; when full the oldest is overwritten), for the
+  // duplicate test of pending crossings.
+  struct Counted {
+    std::uint32_t frame = 0;  // 0 = empty
+    std::uint8_t line = 0;
+    std::int8_t dir = 0;
+    Vec3Mm pos;  // where the counting track was then
+  };
+  static constexpr int kRecent = 2 * hc::cap::kMaxTracks;
+  void remember(int line, std::int8_t dir, const Vec3Mm& pos);
+  bool counted_nearby(int line, std::int8_t dir, std::uint32_t frame, const Vec3Mm& pos) const;
   Geo geo_[hc::cap::kMaxLines] = {};
   int n_lines_ = 0;
   Slot slots_[hc::cap::kMaxTracks];
   Lost lost_[hc::cap::kMaxTracks];
+  Counted recent_[kRecent];
+  int recent_next_ = 0;
   std::uint32_t frame_ = 1;
   std::uint32_t handovers_ = 0;
+  std::uint32_t pending_dropped_ = 0;
 };
 
 }  // namespace hc::fw

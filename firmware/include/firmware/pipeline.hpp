@@ -95,6 +95,7 @@ struct PipelineDiagnostics {
   std::uint32_t ambiguous_updates = 0;  // since init: predict-only updates (merged measurement)
   std::uint32_t bad_covariance = 0;     // since init: tracks dropped for a non-positive covariance
   std::uint32_t handovers = 0;          // since init: line sides handed to a new track (ID switch)
+  std::uint32_t pending_dropped = 0;    // since init: crossings made while predicted only, never confirmed
 };
 
 enum class PipelineStatus : std::uint8_t { ok = 0, bad_geometry, too_large, bad_parameter };
@@ -113,6 +114,9 @@ class Pipeline {
   // now_us: optional monotonic clock for per-stage times (nullptr = no timing).
   void step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_us)() = nullptr);
   void relearn_background();
+  // End of a recording: fills out.events with the crossings still pending (Counter::flush) and
+  // nothing else; the tracks are retired. For replays; a live appliance never calls it.
+  void finish(PipelineOutput& out);
   void reset_tracks();  // after a camera reconnect: tracks restart, counts are the app's
   const PipelineConfig& config() const;
   // Views of the last frame's intermediate images (valid until the next step()).

@@ -138,6 +138,108 @@ TEST(TrackCounting, IdSwitchWhileCrossingCountsOnce) {
   EXPECT_EQ(again, 0);
 }
 
+// One frame of one track in `slot`; `measured` false = predicted only. Returns (in, out) of this
+// frame, including any pending crossings end_frame() settles.
+Totals frame(Counter& c, int slot, std::uint32_t id, int z, bool measured, std::int32_t x = 0) {
+  Totals t;
+  c.begin_frame();
+  Counter::Crossing cr[4];
+  std::uint32_t ids[4];
+  int n = id ? c.observe(slot, id, {x, 2000, z}, {x, 1300, z}, cr, 4, measured) : 0;
+  for (int i = 0; i < n; ++i) (cr[i].in ? t.in : t.out) += 1;
+  n = c.end_frame(cr, ids, 4);
+  for (int i = 0; i < n; ++i) (cr[i].in ? t.in : t.out) += 1;
+  return t;
+}
+
+TEST(TrackCounting, ACrossingMadeWhilePredictedOnlyCountsWhenAMeasurementConfirmsIt) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  int in = 0;
+  for (int z : {5000, 4600}) in += frame(*c, 0, 1, z, true).in;
+  for (int z : {4200, 3800, 3500}) in += frame(*c, 0, 1, z, false).in;  // coasting across the line
+  EXPECT_EQ(in, 0);
+  EXPECT_EQ(frame(*c, 0, 1, 3400, true).in, 1);  // measured past it: counted now, once
+  EXPECT_EQ(frame(*c, 0, 1, 3300, true).in, 0);
+  EXPECT_EQ(c->pending_dropped(), 0u);
+}
+
+TEST(TrackCounting, APredictedCrossingUndoneByAMeasurementOnTheOldSideCountsNothing) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  Totals t;
+  for (int z : {5000, 4600}) t.in += frame(*c, 0, 1, z, true).in;
+  for (int z : {4200, 3600}) t.in += frame(*c, 0, 1, z, false).in;  // the prediction ran on...
+  for (int z : {4400, 4700}) {  // ...but the person had stopped before the line
+    const Totals f = frame(*c, 0, 1, z, true);
+    t.in += f.in;
+    t.out += f.out;
+  }
+  EXPECT_EQ(t.in, 0);
+  EXPECT_EQ(t.out, 0);
+  EXPECT_EQ(c->pending_dropped(), 1u);
+}
+
+TEST(TrackCounting, APredictedCrossingOfATrackLostForGoodCountsLateUnlessAnotherTrackCountedIt) {
+  const CountLineDef l = door();
+  {  // Alone: counted kHandoverFrames after the track is lost.
+    auto c = std::make_unique<Counter>();
+    ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+    int in = 0;
+    for (int z : {5000, 4600}) in += frame(*c, 0, 1, z, true).in;
+    for (int z : {4200, 3600}) in += frame(*c, 0, 1, z, false).in;
+    int late_at = -1;
+    for (int k = 0; k < Counter::kHandoverFrames + 5; ++k) {
+      const int n = frame(*c, 0, 0, 0, true).in;
+      if (n > 0 && late_at < 0) late_at = k;
+      in += n;
+    }
+    EXPECT_EQ(in, 1);
+    EXPECT_EQ(late_at, Counter::kHandoverFrames);  // lost in frame 0, settled kHandoverFrames later
+  }
+  {  // A second track (slot 1) on the same person counted that crossing from measurements: the
+     // coasting one (slot 0, e.g. left behind by an ID swap) is not counted again.
+    auto c = std::make_unique<Counter>();
+    ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+    int in = 0;
+    auto both = [&](int z0, bool m0, int z1) {
+      c->begin_frame();
+      Counter::Crossing cr[4];
+      std::uint32_t ids[4];
+      int n = z0 ? c->observe(0, 1, {0, 2000, z0}, {0, 1300, z0}, cr, 4, m0) : 0;
+      n += c->observe(1, 2, {200, 2000, z1}, {200, 1300, z1}, cr + n, 4 - n, true);
+      for (int i = 0; i < n; ++i) in += cr[i].in;
+      n = c->end_frame(cr, ids, 4);
+      for (int i = 0; i < n; ++i) in += cr[i].in;
+    };
+    both(5000, true, 5100);
+    both(4600, true, 4700);
+    both(4200, false, 4300);
+    both(3600, false, 4000);  // slot 0 coasts across
+    both(0, false, 3600);     // slot 1, measured, counts; slot 0 is lost
+    for (int k = 0; k < Counter::kHandoverFrames + 5; ++k) both(0, false, 3300 - 10 * k);
+    EXPECT_EQ(in, 1);
+    EXPECT_EQ(c->pending_dropped(), 1u);
+  }
+}
+
+TEST(TrackCounting, FlushSettlesTheCrossingsStillPendingAtTheEndOfARecording) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  int in = 0;
+  for (int z : {5000, 4600}) in += frame(*c, 0, 1, z, true).in;
+  for (int z : {4200, 3600}) in += frame(*c, 0, 1, z, false).in;
+  Counter::Crossing cr[4];
+  std::uint32_t ids[4] = {};
+  ASSERT_EQ(c->flush(cr, ids, 4), 1);
+  EXPECT_TRUE(cr[0].in);
+  EXPECT_EQ(ids[0], 1u);
+  EXPECT_EQ(c->flush(cr, ids, 4), 0);  // settled once
+}
+
 TEST(TrackCounting, RejectsDegenerateLinesAndTooMany) {
   auto c = std::make_unique<Counter>();
   CountLineDef l = door();
