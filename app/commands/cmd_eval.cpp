@@ -17,7 +17,7 @@ namespace hc::app {
 
 static const char kEvalHelp[] =
     "usage: headcount eval DIR [--config FILE] [--set key=value ...] [--board DIR] [--json OUT]\n"
-    "                          [--every N] [--match-mm MM] [--from FRAME]\n"
+    "                          [--every N] [--match-mm MM] [--from FRAME] [--max-range-mm MM]\n"
     "\n"
     "Runs the whole pipeline on the replay directory DIR itself (the same configuration layers as\n"
     "`headcount replay`) and compares it with DIR/truth (docs/replay-format.md). Prints:\n"
@@ -33,6 +33,9 @@ static const char kEvalHelp[] =
     "Scoring starts at --from FRAME (default: the first frame after the background has learned, as\n"
     "CDnet's temporal ROI). Truth people whose centre of gravity is outside the image, or frames before\n"
     "the start, are don't-care: neither a miss nor, when a track matches them, a false positive.\n"
+    "--max-range-mm MM scores MOTA, IDF1 and ID switches within a rated range only: truth people\n"
+    "farther than MM (z) are don't-care, and so are tracks farther than MM that match nobody. Count\n"
+    "accuracy is not affected (every crossing in view is judged).\n"
     "Images are compared every --every N frames (default 5) after the background has learned.\n"
     "  --json OUT   the same figures, machine-readable\n"
     "\n"
@@ -63,7 +66,7 @@ double acc(long truth, long got) {
 int cmd_eval(int argc, char** argv) {
   Args args(argc, argv, 1,
             {{"--config", true, false}, {"--set", true, true}, {"--board", true, false}, {"--json", true, false},
-             {"--every", true, false}, {"--match-mm", true, false}, {"--from", true, false}});
+             {"--every", true, false}, {"--match-mm", true, false}, {"--from", true, false}, {"--max-range-mm", true, false}});
   if (args.help()) {
     std::fputs(kEvalHelp, stdout);
     return 0;
@@ -78,6 +81,8 @@ int cmd_eval(int argc, char** argv) {
   const int every = std::max(1, std::atoi(args.get("--every", "5").c_str()));
   const double match_mm = std::atof(args.get("--match-mm", "500").c_str());
   if (match_mm <= 0) return usage_error("eval", "--match-mm must be positive");
+  const double max_range_mm = std::atof(args.get("--max-range-mm", "0").c_str());
+  if (max_range_mm < 0) return usage_error("eval", "--max-range-mm must be >= 0");
   const long from_arg = args.has("--from") ? std::atol(args.get("--from").c_str()) : -1;
   if (args.has("--from") && from_arg < 0) return usage_error("eval", "--from must be a frame number >= 0");
 
@@ -173,12 +178,15 @@ int cmd_eval(int argc, char** argv) {
 
   // Scored window and don't-care truth: before the start, or the centre of gravity outside the image.
   const long start = from_arg >= 0 ? from_arg : std::max(0L, ready_frame);
-  const auto cares = [&](const drivers::TruthTrack& t) {
+  const auto in_view = [&](const drivers::TruthTrack& t) {
     return static_cast<long>(t.frame) >= start && t.u >= 0 && t.v >= 0 && t.u < pcfg.width && t.v < pcfg.height;
   };
-  std::map<std::int32_t, std::vector<std::uint32_t>> care_frames;  // person -> frames it is scored in
+  // --max-range-mm: tracking scored only within a rated range (truth beyond it is don't-care, and so
+  // are tracks beyond it that match nobody). Counts are always judged on every crossing in view.
+  const auto cares = [&](const drivers::TruthTrack& t) { return in_view(t) && (max_range_mm <= 0 || t.z_mm <= max_range_mm); };
+  std::map<std::int32_t, std::vector<std::uint32_t>> care_frames;  // person -> frames it is in view
   for (const auto& t : truth_tracks)
-    if (t.bbox_w > 0 && t.bbox_h > 0 && cares(t)) care_frames[t.id].push_back(t.frame);
+    if (t.bbox_w > 0 && t.bbox_h > 0 && in_view(t)) care_frames[t.id].push_back(t.frame);
   const auto countable = [&](const drivers::TruthEvent& e) {
     if (static_cast<long>(e.frame) < start || static_cast<long>(e.frame) >= frames) return false;
     const auto it = care_frames.find(e.id);
@@ -227,9 +235,11 @@ int cmd_eval(int argc, char** argv) {
     int r2c[kMaxEvalRows];
     if (n > 0 && !assign->solve(cost.data(), n, n + m, r2c)) continue;
     int matched = 0, matched_dont_care = 0;
+    std::vector<bool> hyp_matched(static_cast<std::size_t>(m), false);
     for (int i = 0; i < n; ++i) {
       const int j = r2c[i];
       if (j < 0 || j >= m) continue;
+      hyp_matched[static_cast<std::size_t>(j)] = true;
       if (!cares(*tv[i])) {  // a track on a don't-care person: neither hit nor false positive
         ++matched_dont_care;
         continue;
@@ -245,10 +255,12 @@ int cmd_eval(int argc, char** argv) {
       b.sum_z += tv[i]->z_mm;
     }
     if (f < start) continue;  // before the scored window nothing counts, not even false positives
+    int beyond = 0;  // unmatched tracks beyond the rated range: not scored
+    for (int j = 0; j < m && max_range_mm > 0; ++j) beyond += !hyp_matched[static_cast<std::size_t>(j)] && hv[j].z > max_range_mm;
     matches += matched;
-    hyp_dets += m - matched_dont_care;
+    hyp_dets += m - matched_dont_care - beyond;
     fn += n_care - matched;
-    fp += m - matched - matched_dont_care;
+    fp += m - matched - matched_dont_care - beyond;
   }
   const double mota = gt > 0 ? 1.0 - static_cast<double>(fn + fp + idsw) / static_cast<double>(gt) : 0.0;
   std::map<std::int32_t, int> gt_ids;
