@@ -7,6 +7,7 @@
 #include "cli.hpp"
 #include "commands/commands.hpp"
 #include "config/config.hpp"
+#include "firmware/disparity_fill.hpp"
 #include "firmware/stereo.hpp"
 #include "firmware/subpixel.hpp"
 #include "imageio/image_io.hpp"
@@ -41,7 +42,9 @@ int cmd_disparity(int argc, char** argv) {
         "                           [--config FILE] [--set vision.stereo.KEY=VALUE ...]\n\n"
         "Matches a rectified pair (PNG or PGM/PPM, grey or colour) with the firmware's sparse-census matcher.\n"
         "With masks (255 = foreground) only foreground left pixels are matched, against foreground right\n"
-        "pixels (subtraction stereo); without, full-frame. Writes a 16-bit PGM of disparity x 16, 0 = none.");
+        "pixels (subtraction stereo); without, full-frame, followed by the full-frame fill post-pass\n"
+        "(vision.fullframe.*: speckles removed, short gaps given the farther neighbour; off with\n"
+        "--set vision.fullframe.fill=false). Writes a 16-bit PGM of disparity x 16, 0 = none.");
     return 0;
   }
   if (!args.ok()) return usage_error("disparity", args.error());
@@ -106,6 +109,17 @@ int cmd_disparity(int argc, char** argv) {
   }
   m.compute({gl.data(), w, h, w, 1}, {gr.data(), w, h, w, 1}, vml, vmr, {d.data(), w, h, w, 1});
   fw::refine_subpixel({gl.data(), w, h, w, 1}, {gr.data(), w, h, w, 1}, {d.data(), w, h, w, 1}, pc.subpixel);
+  fw::DisparityFillParams fp;
+  if (ml.empty() && fullframe_fill_keys(cfg, fp)) {  // full-frame only: speckles out, occlusion gaps get the far side
+    fw::DisparityFill fill;
+    if (!fill.init(w, h, fp)) {
+      std::fprintf(stderr, "headcount disparity: fill post-pass refused %dx%d\n", w, h);
+      return 1;
+    }
+    const fw::DisparityFill::Counts c = fill.apply({d.data(), w, h, w, 1});
+    std::fprintf(stderr, "headcount disparity: full-frame fill: %u speckle pixels removed, %u pixels filled\n",
+                 c.speckle_px, c.filled_px);
+  }
   if (!drivers::write_pgm16(args.get("--out"), w, h, d.data(), static_cast<std::size_t>(w), err)) {
     std::fprintf(stderr, "headcount disparity: %s\n", err.c_str());
     return 1;

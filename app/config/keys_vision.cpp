@@ -42,6 +42,16 @@ static const KeyDesc kVisionKeys[] = {
      "left-right check: right-to-left disparity may differ by this much, pixels"},
     {"vision.stereo.subpixel_sad", KeyType::boolean, "true", 0, 0, nullptr,
      "sub-pixel disparity from an equiangular fit of 5x5 SAD costs around the census winner (census costs alone lock to whole pixels)"},
+    {"vision.fullframe.fill", KeyType::boolean, "true", 0, 0, nullptr,
+     "full-frame matching only (headcount disparity without masks; never the per-frame subtraction stereo): remove speckles, then fill short gaps with the farther neighbour (occlusions are background)"},
+    {"vision.fullframe.speckle_px", KeyType::integer, "100", 0, 1000000, nullptr,
+     "full-frame: connected disparity blobs smaller than this are removed before filling, pixels (0 = off)"},
+    {"vision.fullframe.speckle_diff_px", KeyType::real, "1.0", 0, 256, nullptr,
+     "full-frame: neighbours belong to one blob when their disparities differ by at most this, px"},
+    {"vision.fullframe.max_gap_px", KeyType::integer, "16", 0, 100000, nullptr,
+     "full-frame: longest run of missing disparities along a row or column filled with the smaller of its two neighbours, pixels (0 = off)"},
+    {"vision.fullframe.borders", KeyType::boolean, "true", 0, 0, nullptr,
+     "full-frame: missing runs that touch the image border take their one valid neighbour (the border the window cannot reach)"},
     {"vision.bg_depth.enabled", KeyType::boolean, "true", 0, 0, nullptr,
      "drop foreground disparities not in front of the background surface (shadows, reflections); the background is matched once when learning ends"},
     {"vision.bg_depth.margin_px", KeyType::real, "0.0625", 0, 16, nullptr,
@@ -94,6 +104,14 @@ bool apply_vision_keys(const Config& cfg, fw::PipelineConfig& out, std::string& 
   out.bg_depth.margin_pct = static_cast<int>(cfg.get_int("vision.bg_depth.margin_pct"));
   out.bg_depth_max_range_mm = static_cast<double>(cfg.get_int("vision.bg_depth.max_range_mm"));
   return true;
+}
+
+bool fullframe_fill_keys(const Config& cfg, fw::DisparityFillParams& out) {
+  out.speckle_max_px = static_cast<int>(cfg.get_int("vision.fullframe.speckle_px"));
+  out.speckle_diff_q4 = static_cast<int>(std::lround(cfg.get_real("vision.fullframe.speckle_diff_px") * 16));
+  out.max_gap_px = static_cast<int>(cfg.get_int("vision.fullframe.max_gap_px"));
+  out.borders = cfg.get_bool("vision.fullframe.borders");
+  return cfg.get_bool("vision.fullframe.fill");
 }
 
 }  // namespace hc::app

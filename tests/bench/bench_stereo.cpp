@@ -5,6 +5,8 @@
 //            runs one workload N times and nothing else (for callgrind: instructions / N);
 //            MODE = masked | full | front (background+shadow+grey+masked stereo of both cameras) | bm
 //            (ci/bench.d/callgrind_front.sh turns two such runs into instructions per frame)
+//        hc_bench_stereo --middlebury-only 1 [--stereo U,LR,R] [--fill S,DIFF_Q4,GAP,VERT,BORDERS]
+//            the Middlebury table alone, with matcher / full-frame fill parameters overridden
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "firmware/background.hpp"
+#include "firmware/disparity_fill.hpp"
 #include "firmware/shadow.hpp"
 #include "firmware/stereo.hpp"
 
@@ -72,6 +75,7 @@ Score score(const cv::Mat& gt, int gt_scale, F&& disp_px) {
 }
 
 StereoParams g_override;  // --stereo uniqueness_pct,lr_tolerance_px,block_radius (sensitivity studies)
+DisparityFillParams g_fill;  // --fill speckle_max_px,speckle_diff_q4,max_gap_px,vertical,borders
 
 void middlebury() {
   struct Pair {
@@ -108,10 +112,19 @@ void middlebury() {
     m.compute({l.ptr<std::uint8_t>(), l.cols, l.rows, static_cast<int>(l.step), 1},
               {r.ptr<std::uint8_t>(), r.cols, r.rows, static_cast<int>(r.step), 1}, {}, {},
               {d.data(), l.cols, l.rows, l.cols, 1});
-    const Score ours = score(gt, p.scale, [&](int x, int y) {
+    const auto ours_px = [&](int x, int y) {
       const int v = d[static_cast<std::size_t>(y) * l.cols + x];
       return v == 0 ? -1.0 : v / 16.0;
-    });
+    };
+    const Score raw = score(gt, p.scale, ours_px);
+    // The full-frame post-pass (speckles, background-side gap fill), default or --fill parameters.
+    DisparityFill fill;
+    if (!fill.init(l.cols, l.rows, g_fill)) {
+      std::printf("%s: fill init failed\n", p.name);
+      continue;
+    }
+    fill.apply({d.data(), l.cols, l.rows, l.cols, 1});
+    const Score ours = score(gt, p.scale, ours_px);
     // StereoBM: the best block size of 5..21 (generous to the peer), other settings default.
     Score bm_best{101, 101, 0};
     int bm_blk = 0;
@@ -139,6 +152,8 @@ void middlebury() {
     std::printf("%-8s %5d | %6.2f%% %6.2f%% %5.1f%%     | %6.2f%% %6.2f%% %5.1f%% (%2d) | %6.2f%% %6.2f%% %5.1f%%\n", p.name,
                 p.max_d, ours.bad1, ours.bad2, ours.density, bm_best.bad1, bm_best.bad2, bm_best.density, bm_blk,
                 sgs.bad1, sgs.bad2, sgs.density);
+    std::printf("%-8s %5s | %6.2f%% %6.2f%% %5.1f%%     (matcher alone, without the fill post-pass)\n", "", "",
+                raw.bad1, raw.bad2, raw.density);
   }
 }
 
@@ -364,6 +379,13 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--stereo"))
       std::sscanf(argv[i + 1], "%d,%d,%d", &g_override.uniqueness_pct, &g_override.lr_tolerance_px,
                   &g_override.block_radius);
+    if (!std::strcmp(argv[i], "--fill")) {
+      int vert = g_fill.vertical, bord = g_fill.borders;
+      std::sscanf(argv[i + 1], "%d,%d,%d,%d,%d", &g_fill.speckle_max_px, &g_fill.speckle_diff_q4, &g_fill.max_gap_px,
+                  &vert, &bord);
+      g_fill.vertical = vert != 0;
+      g_fill.borders = bord != 0;
+    }
     if (!std::strcmp(argv[i], "--middlebury-only")) mode = "middlebury";
   }
   if (mode == "middlebury") {

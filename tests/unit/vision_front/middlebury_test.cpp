@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/disparity_fill.hpp"
 #include "firmware/stereo.hpp"
 #include "imageio/image_io.hpp"
 
@@ -13,7 +14,8 @@ namespace {
 using namespace hc::fw;
 
 // bad-1 in percent: known ground-truth pixels whose disparity is missing or off by more than 1 px.
-double bad1(const std::string& scene, const char* l, const char* r, const char* gt, int scale, int max_d) {
+// With `fill`, the full-frame post-pass runs after the matcher, default parameters.
+double bad1(const std::string& scene, const char* l, const char* r, const char* gt, int scale, int max_d, bool fill) {
   const std::string dir = std::string(HC_SHARED_DATA_DIR) + "/middlebury/" + scene + "/";
   hc::drivers::Image L, R, G;
   std::string err;
@@ -33,6 +35,11 @@ double bad1(const std::string& scene, const char* l, const char* r, const char* 
   EXPECT_TRUE(m.init(w, h, p));
   std::vector<std::uint16_t> d(static_cast<std::size_t>(w) * h);
   m.compute({gl.data(), w, h, w, 1}, {gr.data(), w, h, w, 1}, {}, {}, {d.data(), w, h, w, 1});
+  if (fill) {
+    DisparityFill f;
+    EXPECT_TRUE(f.init(w, h, DisparityFillParams{}));
+    f.apply({d.data(), w, h, w, 1});
+  }
   long known = 0, bad = 0;
   for (std::size_t i = 0; i < d.size(); ++i) {
     const int g = gg[i];
@@ -44,14 +51,25 @@ double bad1(const std::string& scene, const char* l, const char* r, const char* 
 }
 
 TEST(FrontMiddlebury, FullFrameBad1IsSane) {
-  const double t = bad1("tsukuba", "im3.png", "im4.png", "disp3.pgm", 16, 16);
+  const double t = bad1("tsukuba", "im3.png", "im4.png", "disp3.pgm", 16, 16, false);
   if (t < 0) GTEST_SKIP() << "Middlebury data absent under " << HC_SHARED_DATA_DIR << "/middlebury";
-  const double v = bad1("venus", "im2.png", "im6.png", "disp2.pgm", 8, 32);
+  const double v = bad1("venus", "im2.png", "im6.png", "disp2.pgm", 8, 32, false);
   ASSERT_GE(v, 0);
-  // Loose bounds that a broken matcher fails (random output is ~90% bad); measured figures are in
-  // docs/accuracy.md (hc_bench_stereo).
-  EXPECT_LT(t, 25.0) << "tsukuba bad-1 %";
-  EXPECT_LT(v, 20.0) << "venus bad-1 %";
+  // The matcher alone: loose bounds that a broken matcher fails (random output is ~90% bad);
+  // measured figures are in docs/accuracy.md (hc_bench_stereo).
+  EXPECT_LT(t, 20.0) << "tsukuba bad-1 %, matcher alone";
+  EXPECT_LT(v, 14.0) << "venus bad-1 %, matcher alone";
+}
+
+TEST(FrontMiddlebury, FullFrameFillBeatsStereoBM) {
+  const double t = bad1("tsukuba", "im3.png", "im4.png", "disp3.pgm", 16, 16, true);
+  if (t < 0) GTEST_SKIP() << "Middlebury data absent under " << HC_SHARED_DATA_DIR << "/middlebury";
+  const double v = bad1("venus", "im2.png", "im6.png", "disp2.pgm", 8, 32, true);
+  ASSERT_GE(v, 0);
+  // With the full-frame fill (defaults): below OpenCV StereoBM's best block (13.9 % / 20.6 %) and
+  // SGBM's sample settings (8.0 % / 10.0 %) on both, with a margin; the matcher alone is 16.3 % / 10.8 %.
+  EXPECT_LT(t, 8.0) << "tsukuba bad-1 %, with the fill";
+  EXPECT_LT(v, 6.0) << "venus bad-1 %, with the fill";
 }
 
 }  // namespace

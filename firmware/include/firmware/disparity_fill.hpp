@@ -1,0 +1,51 @@
+// firmware/disparity_fill.hpp — full-frame disparity post-pass: speckle removal, then background-side gap filling.
+#pragma once
+#include <cstdint>
+#include <memory>
+
+#include "firmware/image.hpp"
+
+namespace hc::fw {
+
+// Why: the matcher leaves a pixel without a disparity when the left-right check or the uniqueness
+// test rejects it. Most such pixels are occlusions (background seen by one camera only, beside a
+// nearer object) or weak texture inside a surface. A pixel between two valid neighbours of a row
+// (or column) is filled with the SMALLER of the two: inside a surface they agree and the choice
+// hardly matters; at a depth edge the hole is the occlusion, and what is occluded is the far side
+// (Hirschmuller's SGM evaluation fills occlusions the same way). Small disconnected blobs (speckles,
+// as OpenCV's filterSpeckles removes) are taken out first so that a wrong island does not seed a fill.
+// For full-frame matching (`headcount disparity` without masks, the Middlebury bench); the
+// subtraction-stereo pipeline does not use it (a filled occlusion is background, not a person).
+struct DisparityFillParams {
+  int speckle_max_px = 100;     // 4-connected blobs smaller than this are removed; 0 = off
+  int speckle_diff_q4 = 16;     // neighbours belong to one blob when they differ by at most this (1/16 px)
+  int max_gap_px = 16;          // fill invalid runs of at most this many pixels between two valid ones; 0 = off
+  bool vertical = true;         // after the rows, the same along columns
+  bool borders = true;          // a run that touches the image border takes its one valid neighbour
+};
+
+// Defaults: chosen on the Middlebury tsukuba and venus pairs together (docs/accuracy.md has the
+// sensitivity); with all three of speckle_max_px, max_gap_px and borders off apply() changes nothing.
+// Contract: apply() edits disparity_q4 (disparity x 16, 0 = none) in place: first speckles are set
+// to 0, then rows and (vertical) columns are filled as above; a filled value is always a copy of a
+// valid neighbour's.
+// Integer only; the work is O(pixels). No allocation after init().
+class DisparityFill {
+ public:
+  DisparityFill();
+  ~DisparityFill();
+  DisparityFill(DisparityFill&&) noexcept;
+  DisparityFill& operator=(DisparityFill&&) noexcept;
+  [[nodiscard]] bool init(int width, int height, const DisparityFillParams& p);
+  struct Counts {
+    std::uint32_t speckle_px = 0;  // pixels removed as speckles
+    std::uint32_t filled_px = 0;   // pixels given a disparity
+  };
+  Counts apply(ImageView<std::uint16_t> disparity_q4);
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;  // flood-fill queue and visited marks, sized once in init()
+};
+
+}  // namespace hc::fw

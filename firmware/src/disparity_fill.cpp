@@ -1,0 +1,129 @@
+// firmware/src/disparity_fill.cpp — speckle removal and background-side gap filling of a full-frame disparity image.
+#include "firmware/disparity_fill.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+#include "firmware/capacity.hpp"
+
+namespace hc::fw {
+
+struct DisparityFill::State {
+  int w = 0, h = 0;
+  DisparityFillParams p;
+  std::unique_ptr<std::uint32_t[]> queue;  // w * h: flood-fill queue; after a fill, the blob's pixels
+  std::unique_ptr<std::uint8_t[]> seen;    // w * h: pixel already in a blob
+};
+
+DisparityFill::DisparityFill() = default;
+DisparityFill::~DisparityFill() = default;
+DisparityFill::DisparityFill(DisparityFill&&) noexcept = default;
+DisparityFill& DisparityFill::operator=(DisparityFill&&) noexcept = default;
+
+bool DisparityFill::init(int width, int height, const DisparityFillParams& p) {
+  if (width <= 0 || height <= 0 || width > hc::cap::kMaxWidth || height > hc::cap::kMaxHeight) return false;
+  if (p.speckle_max_px < 0 || p.speckle_diff_q4 < 0 || p.max_gap_px < 0)
+    return false;
+  auto s = std::unique_ptr<State>(new (std::nothrow) State);
+  if (!s) return false;
+  s->w = width;
+  s->h = height;
+  s->p = p;
+  if (p.speckle_max_px > 0) {
+    const std::size_t n = static_cast<std::size_t>(width) * height;
+    s->queue.reset(new (std::nothrow) std::uint32_t[n]);
+    s->seen.reset(new (std::nothrow) std::uint8_t[n]);
+    if (!s->queue || !s->seen) return false;
+  }
+  s_ = std::move(s);
+  return true;
+}
+
+namespace {
+
+// Fills the invalid runs of one line of n values, `step` elements apart. A run of at most max_gap_px
+// between two valid neighbours takes the smaller (farther) of them: the same value where they agree
+// (one surface), the background side at a depth edge (an occlusion); a run that touches an end of
+// the line takes its one neighbour when `borders` is set. Returns the pixels filled.
+std::uint32_t fill_line(std::uint16_t* v, int n, std::ptrdiff_t step, const DisparityFillParams& p) {
+  std::uint32_t filled = 0;
+  int last = -1;  // index of the last valid value, -1 none yet
+  const auto fill = [&](int a, int b, std::uint16_t val) {
+    for (int i = a; i <= b; ++i) v[i * step] = val;
+    filled += static_cast<std::uint32_t>(b - a + 1);
+  };
+  for (int i = 0; i < n; ++i) {
+    const std::uint16_t d = v[i * step];
+    if (d == 0) continue;
+    const int gap = i - last - 1;
+    if (gap > 0) {
+      if (last < 0) {
+        if (p.borders) fill(0, i - 1, d);
+      } else {
+        if (gap <= p.max_gap_px) fill(last + 1, i - 1, std::min(v[last * step], d));
+      }
+    }
+    last = i;
+  }
+  if (p.borders && last >= 0 && last < n - 1) fill(last + 1, n - 1, v[last * step]);
+  return filled;
+}
+
+}  // namespace
+
+DisparityFill::Counts DisparityFill::apply(ImageView<std::uint16_t> disp) {
+  Counts c;
+  if (!s_ || !disp.valid() || disp.width != s_->w || disp.height != s_->h) return c;
+  State& s = *s_;
+  const int w = s.w, h = s.h;
+  const DisparityFillParams& p = s.p;
+
+  // 1. Speckles: 4-connected blobs whose neighbours differ by at most speckle_diff_q4, breadth first;
+  //    the queue ends up holding the whole blob, which is cleared when it is small.
+  if (p.speckle_max_px > 0) {
+    std::memset(s.seen.get(), 0, static_cast<std::size_t>(w) * h);
+    std::uint32_t* q = s.queue.get();
+    std::uint8_t* seen = s.seen.get();
+    const auto at = [&](std::uint32_t i) -> std::uint16_t& { return disp.row(static_cast<int>(i / w))[i % w]; };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::uint32_t i0 = static_cast<std::uint32_t>(y) * w + x;
+        if (seen[i0] || disp.row(y)[x] == 0) continue;
+        std::uint32_t head = 0, tail = 0;
+        q[tail++] = i0;
+        seen[i0] = 1;
+        while (head < tail) {
+          const std::uint32_t i = q[head++];
+          const int d = at(i);
+          const int px = static_cast<int>(i % w), py = static_cast<int>(i / w);
+          const auto visit = [&](bool inside, std::uint32_t j) {
+            if (!inside || seen[j]) return;
+            const int dj = at(j);
+            if (dj == 0 || std::abs(dj - d) > p.speckle_diff_q4) return;
+            seen[j] = 1;
+            q[tail++] = j;
+          };
+          visit(px > 0, i - 1);
+          visit(px < w - 1, i + 1);
+          visit(py > 0, i - w);
+          visit(py < h - 1, i + w);
+        }
+        if (tail < static_cast<std::uint32_t>(p.speckle_max_px)) {
+          for (std::uint32_t k = 0; k < tail; ++k) at(q[k]) = 0;
+          c.speckle_px += tail;
+        }
+      }
+  }
+
+  // 2. Gaps along rows, then along columns.
+  if (p.max_gap_px > 0 || p.borders) {
+    for (int y = 0; y < h; ++y) c.filled_px += fill_line(disp.row(y), w, 1, p);
+    if (p.vertical)
+      for (int x = 0; x < w; ++x) c.filled_px += fill_line(disp.row(0) + x, h, disp.stride, p);
+  }
+  return c;
+}
+
+}  // namespace hc::fw
