@@ -43,7 +43,7 @@ int cmd_disparity(int argc, char** argv) {
         "Matches a rectified pair (PNG or PGM/PPM, grey or colour) with the firmware's sparse-census matcher.\n"
         "With masks (255 = foreground) only foreground left pixels are matched, against foreground right\n"
         "pixels (subtraction stereo); without, full-frame, followed by the full-frame fill post-pass\n"
-        "(vision.fullframe.*: speckles removed, short gaps given the farther neighbour; off with\n"
+        "(vision.fullframe.*: median, speckles removed, short gaps given the farther neighbour; off with\n"
         "--set vision.fullframe.fill=false). Writes a 16-bit PGM of disparity x 16, 0 = none.");
     return 0;
   }
@@ -117,8 +117,8 @@ int cmd_disparity(int argc, char** argv) {
       return 1;
     }
     const fw::DisparityFill::Counts c = fill.apply({d.data(), w, h, w, 1});
-    std::fprintf(stderr, "headcount disparity: full-frame fill: %u speckle pixels removed, %u pixels filled\n",
-                 c.speckle_px, c.filled_px);
+    std::fprintf(stderr, "headcount disparity: full-frame fill: median changed %u, %u speckle pixels removed, %u filled\n",
+                 c.median_px, c.speckle_px, c.filled_px);
   }
   if (!drivers::write_pgm16(args.get("--out"), w, h, d.data(), static_cast<std::size_t>(w), err)) {
     std::fprintf(stderr, "headcount disparity: %s\n", err.c_str());

@@ -43,7 +43,9 @@ static const KeyDesc kVisionKeys[] = {
     {"vision.stereo.subpixel_sad", KeyType::boolean, "true", 0, 0, nullptr,
      "sub-pixel disparity from an equiangular fit of 5x5 SAD costs around the census winner (census costs alone lock to whole pixels)"},
     {"vision.fullframe.fill", KeyType::boolean, "true", 0, 0, nullptr,
-     "full-frame matching only (headcount disparity without masks; never the per-frame subtraction stereo): remove speckles, then fill short gaps with the farther neighbour (occlusions are background)"},
+     "full-frame matching only (headcount disparity without masks; never the per-frame subtraction stereo): median of valid disparities, remove speckles, then fill short gaps with the farther neighbour (occlusions are background)"},
+    {"vision.fullframe.median_radius", KeyType::integer, "2", 0, 3, nullptr,
+     "full-frame: each valid disparity becomes the median of the valid ones in a (2r+1) x (2r+1) window (outliers, sub-pixel noise), r in pixels (0 = off)"},
     {"vision.fullframe.speckle_px", KeyType::integer, "100", 0, 1000000, nullptr,
      "full-frame: connected disparity blobs smaller than this are removed before filling, pixels (0 = off)"},
     {"vision.fullframe.speckle_diff_px", KeyType::real, "1.0", 0, 256, nullptr,
@@ -107,6 +109,7 @@ bool apply_vision_keys(const Config& cfg, fw::PipelineConfig& out, std::string& 
 }
 
 bool fullframe_fill_keys(const Config& cfg, fw::DisparityFillParams& out) {
+  out.median_radius = static_cast<int>(cfg.get_int("vision.fullframe.median_radius"));
   out.speckle_max_px = static_cast<int>(cfg.get_int("vision.fullframe.speckle_px"));
   out.speckle_diff_q4 = static_cast<int>(std::lround(cfg.get_real("vision.fullframe.speckle_diff_px") * 16));
   out.max_gap_px = static_cast<int>(cfg.get_int("vision.fullframe.max_gap_px"));

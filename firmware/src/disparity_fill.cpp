@@ -15,7 +15,12 @@ struct DisparityFill::State {
   DisparityFillParams p;
   std::unique_ptr<std::uint32_t[]> queue;  // w * h: flood-fill queue; after a fill, the blob's pixels
   std::unique_ptr<std::uint8_t[]> seen;    // w * h: pixel already in a blob
+  std::unique_ptr<std::uint16_t[]> copy;   // w * h: the input of the median
 };
+
+namespace {
+constexpr int kMaxMedianRadius = 3;  // 7x7 = 49 values at most
+}  // namespace
 
 DisparityFill::DisparityFill() = default;
 DisparityFill::~DisparityFill() = default;
@@ -24,7 +29,8 @@ DisparityFill& DisparityFill::operator=(DisparityFill&&) noexcept = default;
 
 bool DisparityFill::init(int width, int height, const DisparityFillParams& p) {
   if (width <= 0 || height <= 0 || width > hc::cap::kMaxWidth || height > hc::cap::kMaxHeight) return false;
-  if (p.speckle_max_px < 0 || p.speckle_diff_q4 < 0 || p.max_gap_px < 0)
+  if (p.speckle_max_px < 0 || p.speckle_diff_q4 < 0 || p.max_gap_px < 0 || p.median_radius < 0 ||
+      p.median_radius > kMaxMedianRadius)
     return false;
   auto s = std::unique_ptr<State>(new (std::nothrow) State);
   if (!s) return false;
@@ -36,6 +42,10 @@ bool DisparityFill::init(int width, int height, const DisparityFillParams& p) {
     s->queue.reset(new (std::nothrow) std::uint32_t[n]);
     s->seen.reset(new (std::nothrow) std::uint8_t[n]);
     if (!s->queue || !s->seen) return false;
+  }
+  if (p.median_radius > 0) {
+    s->copy.reset(new (std::nothrow) std::uint16_t[static_cast<std::size_t>(width) * height]);
+    if (!s->copy) return false;
   }
   s_ = std::move(s);
   return true;
@@ -71,6 +81,37 @@ std::uint32_t fill_line(std::uint16_t* v, int n, std::ptrdiff_t step, const Disp
   return filled;
 }
 
+// Median of the valid values of the (2r+1)^2 window around each valid pixel of `in` (w x h, dense),
+// written to out; invalid pixels stay invalid. Insertion into a sorted array of at most 49 values.
+std::uint32_t median_valid(const std::uint16_t* in, int w, int h, int r, ImageView<std::uint16_t> out) {
+  std::uint32_t changed = 0;
+  std::uint16_t v[(2 * kMaxMedianRadius + 1) * (2 * kMaxMedianRadius + 1)];
+  for (int y = 0; y < h; ++y) {
+    const int y0 = std::max(0, y - r), y1 = std::min(h - 1, y + r);
+    std::uint16_t* o = out.row(y);
+    for (int x = 0; x < w; ++x) {
+      const std::uint16_t c = in[static_cast<std::ptrdiff_t>(y) * w + x];
+      if (c == 0) continue;
+      const int x0 = std::max(0, x - r), x1 = std::min(w - 1, x + r);
+      int n = 0;
+      for (int yy = y0; yy <= y1; ++yy) {
+        const std::uint16_t* row = in + static_cast<std::ptrdiff_t>(yy) * w;
+        for (int xx = x0; xx <= x1; ++xx) {
+          const std::uint16_t d = row[xx];
+          if (d == 0) continue;
+          int k = n++;
+          for (; k > 0 && v[k - 1] > d; --k) v[k] = v[k - 1];
+          v[k] = d;
+        }
+      }
+      const std::uint16_t m = static_cast<std::uint16_t>((v[(n - 1) / 2] + v[n / 2] + 1) / 2);
+      changed += m != c;
+      o[x] = m;
+    }
+  }
+  return changed;
+}
+
 }  // namespace
 
 DisparityFill::Counts DisparityFill::apply(ImageView<std::uint16_t> disp) {
@@ -80,7 +121,14 @@ DisparityFill::Counts DisparityFill::apply(ImageView<std::uint16_t> disp) {
   const int w = s.w, h = s.h;
   const DisparityFillParams& p = s.p;
 
-  // 1. Speckles: 4-connected blobs whose neighbours differ by at most speckle_diff_q4, breadth first;
+  // 1. Median of the valid values (from a copy: the window must see the input, not its own output).
+  if (p.median_radius > 0) {
+    for (int y = 0; y < h; ++y)
+      std::memcpy(s.copy.get() + static_cast<std::ptrdiff_t>(y) * w, disp.row(y), static_cast<std::size_t>(w) * sizeof(std::uint16_t));
+    c.median_px = median_valid(s.copy.get(), w, h, p.median_radius, disp);
+  }
+
+  // 2. Speckles: 4-connected blobs whose neighbours differ by at most speckle_diff_q4, breadth first;
   //    the queue ends up holding the whole blob, which is cleared when it is small.
   if (p.speckle_max_px > 0) {
     std::memset(s.seen.get(), 0, static_cast<std::size_t>(w) * h);
@@ -117,7 +165,7 @@ DisparityFill::Counts DisparityFill::apply(ImageView<std::uint16_t> disp) {
       }
   }
 
-  // 2. Gaps along rows, then along columns.
+  // 3. Gaps along rows, then along columns.
   if (p.max_gap_px > 0 || p.borders) {
     for (int y = 0; y < h; ++y) c.filled_px += fill_line(disp.row(y), w, 1, p);
     if (p.vertical)

@@ -5,8 +5,10 @@
 //            runs one workload N times and nothing else (for callgrind: instructions / N);
 //            MODE = masked | full | front (background+shadow+grey+masked stereo of both cameras) | bm
 //            (ci/bench.d/callgrind_front.sh turns two such runs into instructions per frame)
-//        hc_bench_stereo --middlebury-only 1 [--stereo U,LR,R] [--fill S,DIFF_Q4,GAP,VERT,BORDERS]
+//        hc_bench_stereo --middlebury-only 1 [--stereo U,LR,R] [--fill S,DIFF_Q4,GAP,VERT,BORDERS,MEDIAN_R]
 //            the Middlebury table alone, with matcher / full-frame fill parameters overridden
+//        hc_bench_stereo --pair NAME,LEFT,RIGHT,TRUTH,SCALE,MAXD [--pair ...]
+//            the same table for other pairs instead (e.g. a simulator frame, truth/disparity, scale 16)
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -57,7 +59,7 @@ Score score(const cv::Mat& gt, int gt_scale, F&& disp_px) {
   long known = 0, b1 = 0, b2 = 0, have = 0;
   for (int y = 0; y < gt.rows; ++y)
     for (int x = 0; x < gt.cols; ++x) {
-      const int g = gt.at<std::uint8_t>(y, x);
+      const int g = gt.at<int>(y, x);
       if (g == 0) continue;
       ++known;
       const double d = disp_px(x, y);
@@ -75,37 +77,44 @@ Score score(const cv::Mat& gt, int gt_scale, F&& disp_px) {
 }
 
 StereoParams g_override;  // --stereo uniqueness_pct,lr_tolerance_px,block_radius (sensitivity studies)
-DisparityFillParams g_fill;  // --fill speckle_max_px,speckle_diff_q4,max_gap_px,vertical,borders
+DisparityFillParams g_fill;  // --fill speckle_max_px,speckle_diff_q4,max_gap_px,vertical,borders,median_radius
+
+struct Pair {
+  std::string name, l, r, gt;  // the truth: 8- or 16-bit, disparity x scale, 0 = unknown
+  int scale;
+  int max_d;
+};
+
+// --pair NAME,LEFT,RIGHT,TRUTH,SCALE,MAXD: score another pair (e.g. a simulator frame and its
+// truth/disparity, scale 16) in the same table, paths absolute.
+std::vector<Pair> g_pairs;
 
 void middlebury() {
-  struct Pair {
-    const char* name;
-    const char* l;
-    const char* r;
-    const char* gt;
-    int scale;
-    int max_d;
-  };
-  const Pair pairs[] = {{"tsukuba", "im3.png", "im4.png", "disp3.pgm", 16, 16},
-                        {"venus", "im2.png", "im6.png", "disp2.pgm", 8, 32}};
-  const std::string dir = std::string(HC_SHARED_DATA_DIR) + "/middlebury/";
+  std::vector<Pair> pairs = {{"tsukuba", "tsukuba/im3.png", "tsukuba/im4.png", "tsukuba/disp3.pgm", 16, 16},
+                             {"venus", "venus/im2.png", "venus/im6.png", "venus/disp2.pgm", 8, 32}};
+  std::string dir = std::string(HC_SHARED_DATA_DIR) + "/middlebury/";
+  if (!g_pairs.empty()) {
+    pairs = g_pairs;
+    dir.clear();
+  }
   std::printf("## Middlebury bad-1 (share of known pixels off by > 1 px or missing; lower is better)\n");
   std::printf("%-8s %5s | %-26s | %-26s | %-26s\n", "scene", "ndisp", "headcount census  b1/b2/dens",
               "StereoBM best blk b1/b2/dens", "StereoSGBM  b1/b2/dens");
   for (const Pair& p : pairs) {
-    cv::Mat l = cv::imread(dir + p.name + "/" + p.l, cv::IMREAD_GRAYSCALE);
-    cv::Mat r = cv::imread(dir + p.name + "/" + p.r, cv::IMREAD_GRAYSCALE);
-    cv::Mat gt = cv::imread(dir + p.name + "/" + p.gt, cv::IMREAD_GRAYSCALE);
-    if (l.empty() || r.empty() || gt.empty()) {
-      std::printf("SKIP: %s%s not found (public data absent)\n", dir.c_str(), p.name);
+    cv::Mat l = cv::imread(dir + p.l, cv::IMREAD_GRAYSCALE);
+    cv::Mat r = cv::imread(dir + p.r, cv::IMREAD_GRAYSCALE);
+    cv::Mat gt8 = cv::imread(dir + p.gt, cv::IMREAD_ANYDEPTH), gt;
+    if (l.empty() || r.empty() || gt8.empty()) {
+      std::printf("SKIP: %s%s not found (public data absent)\n", dir.c_str(), p.l.c_str());
       continue;
     }
+    gt8.convertTo(gt, CV_32S);
     // Ours, full-frame, default parameters.
     StereoMatcher m;
     StereoParams sp = g_override;
     sp.max_disparity = p.max_d;
     if (!m.init(l.cols, l.rows, sp)) {
-      std::printf("%s: matcher init failed\n", p.name);
+      std::printf("%s: matcher init failed\n", p.name.c_str());
       continue;
     }
     std::vector<std::uint16_t> d(static_cast<std::size_t>(l.cols) * l.rows);
@@ -120,7 +129,7 @@ void middlebury() {
     // The full-frame post-pass (speckles, background-side gap fill), default or --fill parameters.
     DisparityFill fill;
     if (!fill.init(l.cols, l.rows, g_fill)) {
-      std::printf("%s: fill init failed\n", p.name);
+      std::printf("%s: fill init failed\n", p.name.c_str());
       continue;
     }
     fill.apply({d.data(), l.cols, l.rows, l.cols, 1});
@@ -149,7 +158,7 @@ void middlebury() {
       const int v = so.at<std::int16_t>(y, x);
       return v <= 0 ? -1.0 : v / 16.0;
     });
-    std::printf("%-8s %5d | %6.2f%% %6.2f%% %5.1f%%     | %6.2f%% %6.2f%% %5.1f%% (%2d) | %6.2f%% %6.2f%% %5.1f%%\n", p.name,
+    std::printf("%-8s %5d | %6.2f%% %6.2f%% %5.1f%%     | %6.2f%% %6.2f%% %5.1f%% (%2d) | %6.2f%% %6.2f%% %5.1f%%\n", p.name.c_str(),
                 p.max_d, ours.bad1, ours.bad2, ours.density, bm_best.bad1, bm_best.bad2, bm_best.density, bm_blk,
                 sgs.bad1, sgs.bad2, sgs.density);
     std::printf("%-8s %5s | %6.2f%% %6.2f%% %5.1f%%     (matcher alone, without the fill post-pass)\n", "", "",
@@ -381,10 +390,17 @@ int main(int argc, char** argv) {
                   &g_override.block_radius);
     if (!std::strcmp(argv[i], "--fill")) {
       int vert = g_fill.vertical, bord = g_fill.borders;
-      std::sscanf(argv[i + 1], "%d,%d,%d,%d,%d", &g_fill.speckle_max_px, &g_fill.speckle_diff_q4, &g_fill.max_gap_px,
-                  &vert, &bord);
+      std::sscanf(argv[i + 1], "%d,%d,%d,%d,%d,%d", &g_fill.speckle_max_px, &g_fill.speckle_diff_q4, &g_fill.max_gap_px,
+                  &vert, &bord, &g_fill.median_radius);
       g_fill.vertical = vert != 0;
       g_fill.borders = bord != 0;
+    }
+    if (!std::strcmp(argv[i], "--pair")) {
+      char n[256], a[1024], b[1024], c[1024];
+      int sc = 0, md = 0;
+      if (std::sscanf(argv[i + 1], "%255[^,],%1023[^,],%1023[^,],%1023[^,],%d,%d", n, a, b, c, &sc, &md) == 6)
+        g_pairs.push_back({n, a, b, c, sc, md});
+      mode = "middlebury";
     }
     if (!std::strcmp(argv[i], "--middlebury-only")) mode = "middlebury";
   }

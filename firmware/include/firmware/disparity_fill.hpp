@@ -7,7 +7,9 @@
 
 namespace hc::fw {
 
-// Why: the matcher leaves a pixel without a disparity when the left-right check or the uniqueness
+// Why: a winner-take-all matcher's valid disparities carry isolated outliers and sub-pixel noise;
+// a median over the valid values of a small window (not filling anything) removes them, as in
+// Hirschmuller's SGM post-processing. Then: the matcher leaves a pixel without a disparity when the left-right check or the uniqueness
 // test rejects it. Most such pixels are occlusions (background seen by one camera only, beside a
 // nearer object) or weak texture inside a surface. A pixel between two valid neighbours of a row
 // (or column) is filled with the SMALLER of the two: inside a surface they agree and the choice
@@ -17,6 +19,7 @@ namespace hc::fw {
 // For full-frame matching (`headcount disparity` without masks, the Middlebury bench); the
 // subtraction-stereo pipeline does not use it (a filled occlusion is background, not a person).
 struct DisparityFillParams {
+  int median_radius = 2;        // median of the valid values in (2r+1)^2 at each valid pixel, r <= 3; 0 = off
   int speckle_max_px = 100;     // 4-connected blobs smaller than this are removed; 0 = off
   int speckle_diff_q4 = 16;     // neighbours belong to one blob when they differ by at most this (1/16 px)
   int max_gap_px = 16;          // fill invalid runs of at most this many pixels between two valid ones; 0 = off
@@ -25,10 +28,10 @@ struct DisparityFillParams {
 };
 
 // Defaults: chosen on the Middlebury tsukuba and venus pairs together (docs/accuracy.md has the
-// sensitivity); with all three of speckle_max_px, max_gap_px and borders off apply() changes nothing.
-// Contract: apply() edits disparity_q4 (disparity x 16, 0 = none) in place: first speckles are set
-// to 0, then rows and (vertical) columns are filled as above; a filled value is always a copy of a
-// valid neighbour's.
+// sensitivity); with median_radius, speckle_max_px, max_gap_px and borders all off apply() changes nothing.
+// Contract: apply() edits disparity_q4 (disparity x 16, 0 = none) in place: first the median (an
+// even count takes the mean of the middle two), then speckles are set to 0, then rows and
+// (vertical) columns are filled as above; a filled value is always a copy of a valid neighbour's.
 // Integer only; the work is O(pixels). No allocation after init().
 class DisparityFill {
  public:
@@ -38,6 +41,7 @@ class DisparityFill {
   DisparityFill& operator=(DisparityFill&&) noexcept;
   [[nodiscard]] bool init(int width, int height, const DisparityFillParams& p);
   struct Counts {
+    std::uint32_t median_px = 0;   // pixels the median changed
     std::uint32_t speckle_px = 0;  // pixels removed as speckles
     std::uint32_t filled_px = 0;   // pixels given a disparity
   };
@@ -45,7 +49,7 @@ class DisparityFill {
 
  private:
   struct State;
-  std::unique_ptr<State> s_;  // flood-fill queue and visited marks, sized once in init()
+  std::unique_ptr<State> s_;  // median copy, flood-fill queue and visited marks, sized once in init()
 };
 
 }  // namespace hc::fw

@@ -25,6 +25,7 @@ struct Disp {
 // Only the row/column gap fill (no speckles, no borders), max_gap px.
 DisparityFillParams gaps_only(int max_gap) {
   DisparityFillParams p;
+  p.median_radius = 0;
   p.speckle_max_px = 0;
   p.borders = false;
   p.max_gap_px = max_gap;
@@ -100,6 +101,7 @@ TEST(DisparityFill, IsolatedSpeckleIsRemovedAndNotUsedToFill) {
   d.fill_rect(20, 10, 22, 12, 14 * 16);  // 9-pixel island 9 px nearer than its surround: a mismatch
   d.fill_rect(2, 2, 9, 9, 9 * 16);       // 64-pixel blob: a real object, kept
   DisparityFillParams p;
+  p.median_radius = 0;
   p.speckle_max_px = 20;
   p.max_gap_px = 0;
   p.borders = false;
@@ -125,6 +127,7 @@ TEST(DisparityFill, SpeckleToleranceJoinsASlantedSurface) {
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < kW; ++x) d.at(x, y) = static_cast<std::uint16_t>(16 + 8 * x);
   DisparityFillParams p;
+  p.median_radius = 0;
   p.speckle_max_px = 100;  // the surface has 160 pixels
   p.max_gap_px = 0;
   p.borders = false;
@@ -154,6 +157,49 @@ TEST(DisparityFill, BordersTakeTheirOneNeighbourOnlyWhenAsked) {
   EXPECT_EQ(d.at(0, kH - 1), 7 * 16);
 }
 
+// Only the median, radius r.
+DisparityFillParams median_only(int r) {
+  DisparityFillParams p;
+  p.median_radius = r;
+  p.speckle_max_px = 0;
+  p.max_gap_px = 0;
+  p.borders = false;
+  return p;
+}
+
+TEST(DisparityFill, MedianReplacesAnOutlierKeepsAStepAndFillsNothing) {
+  Disp d;
+  d.fill_rect(0, 0, 19, kH - 1, 5 * 16);
+  d.fill_rect(20, 0, kW - 1, kH - 1, 11 * 16);  // a depth step at x = 20
+  d.at(8, 8) = 13 * 16;                          // one-pixel mismatch
+  d.at(30, 9) = 11 * 16 + 30;                    // sub-pixel noise on the near surface
+  d.fill_rect(8, 20, 9, 21, 0);                  // a hole: the median does not fill
+  DisparityFill f;
+  ASSERT_TRUE(f.init(kW, kH, median_only(2)));
+  const DisparityFill::Counts c = f.apply(d.view());
+  EXPECT_EQ(c.median_px, 2u);
+  EXPECT_EQ(d.at(8, 8), 5 * 16);
+  EXPECT_EQ(d.at(30, 9), 11 * 16);
+  EXPECT_EQ(d.at(19, 10), 5 * 16);  // the step stays where it was, on both sides
+  EXPECT_EQ(d.at(20, 10), 11 * 16);
+  EXPECT_EQ(d.at(8, 20), 0);
+  EXPECT_EQ(c.filled_px, 0u);
+}
+
+TEST(DisparityFill, MedianOfAnEvenCountIsTheMeanOfTheMiddleTwo) {
+  // A pixel with three valid neighbours in its 3x3 window: four values 16, 32, 48, 64 -> 40.
+  Disp d;
+  d.at(10, 10) = 16;
+  d.at(11, 10) = 32;
+  d.at(10, 11) = 48;
+  d.at(11, 11) = 64;
+  DisparityFill f;
+  ASSERT_TRUE(f.init(kW, kH, median_only(1)));
+  f.apply(d.view());
+  EXPECT_EQ(d.at(10, 10), 40);
+  EXPECT_EQ(d.at(11, 11), 40);
+}
+
 TEST(DisparityFill, AllOffChangesNothingAndBadInputIsRefused) {
   Disp d;
   d.fill_rect(0, 0, kW - 1, kH - 1, 3 * 16);
@@ -161,6 +207,7 @@ TEST(DisparityFill, AllOffChangesNothingAndBadInputIsRefused) {
   d.at(30, 20) = 11 * 16;
   const std::vector<std::uint16_t> before = d.v;
   DisparityFillParams p;
+  p.median_radius = 0;
   p.speckle_max_px = 0;
   p.max_gap_px = 0;
   p.borders = false;
@@ -174,6 +221,9 @@ TEST(DisparityFill, AllOffChangesNothingAndBadInputIsRefused) {
   f.apply(d.view());
   EXPECT_EQ(d.v, before);
   p.max_gap_px = -1;
+  EXPECT_FALSE(f.init(kW, kH, p));
+  p.max_gap_px = 0;
+  p.median_radius = 4;  // 9x9: more than the median's fixed array holds
   EXPECT_FALSE(f.init(kW, kH, p));
   EXPECT_FALSE(f.init(0, kH, DisparityFillParams{}));
 }
