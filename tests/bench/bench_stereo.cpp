@@ -316,6 +316,17 @@ void speed(int w, int h, int max_d, int reps) {
   const ImageView<const std::uint8_t> ml{s.mask_l.data(), w, h, w, 1}, mr{s.mask_r.data(), w, h, w, 1};
   const ImageView<std::uint16_t> vd{d.data(), w, h, w, 1};
   const double t_full = median_ms(reps, [&] { m.compute(vl, vr, {}, {}, vd); });
+  DisparityFill fill;
+  if (!fill.init(w, h, g_fill)) {
+    std::printf("fill init failed at %dx%d\n", w, h);
+    return;
+  }
+  m.compute(vl, vr, {}, {}, vd);
+  const std::vector<std::uint16_t> full = d;
+  const double t_fill = median_ms(reps, [&] {
+    d = full;  // the same full-frame output each time (a copy of w x h values, included)
+    fill.apply(vd);
+  });
   const double t_mask = median_ms(reps, [&] { m.compute(vl, vr, ml, mr, vd); });
   Front f;
   if (!f.init(s, max_d)) {
@@ -337,6 +348,7 @@ void speed(int w, int h, int max_d, int reps) {
               w, h, max_d, reps, 100 * s.fg_share, 100.0 * fg / static_cast<double>(f.lab_l.size()));
   std::printf("%-52s %9.3f ms  1.00\n", "OpenCV StereoBM full-frame (block 9)", t_bm);
   std::printf("%-52s %9.3f ms  %.3f x BM\n", "headcount stereo full-frame", t_full, t_full / t_bm);
+  std::printf("%-52s %9.3f ms  %.3f x BM\n", "  + full-frame fill post-pass (defaults or --fill)", t_fill, t_fill / t_bm);
   std::printf("%-52s %9.3f ms  %.3f x BM\n", "headcount subtraction stereo (people masks)", t_mask, t_mask / t_bm);
   std::printf("%-52s %9.3f ms  %.3f x BM\n", "front end, both cameras: background + shadow + grey + stereo", t_front,
               t_front / t_bm);
