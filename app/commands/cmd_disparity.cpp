@@ -111,14 +111,18 @@ int cmd_disparity(int argc, char** argv) {
   fw::refine_subpixel({gl.data(), w, h, w, 1}, {gr.data(), w, h, w, 1}, {d.data(), w, h, w, 1}, pc.subpixel);
   fw::DisparityFillParams fp;
   if (ml.empty() && fullframe_fill_keys(cfg, fp)) {  // full-frame only: speckles out, occlusion gaps get the far side
+    fp.matcher_radius = pc.stereo.block_radius;
+    fp.matcher_max_disparity = pc.stereo.max_disparity;
     fw::DisparityFill fill;
     if (!fill.init(w, h, fp)) {
       std::fprintf(stderr, "headcount disparity: fill post-pass refused %dx%d\n", w, h);
       return 1;
     }
     const fw::DisparityFill::Counts c = fill.apply({d.data(), w, h, w, 1});
-    std::fprintf(stderr, "headcount disparity: full-frame fill: median changed %u, %u speckle pixels removed, %u filled\n",
-                 c.median_px, c.speckle_px, c.filled_px);
+    std::fprintf(stderr,
+                 "headcount disparity: full-frame fill: %u truncated-search winners and %u speckle pixels removed, "
+                 "median changed %u, %u filled\n",
+                 c.truncated_px, c.speckle_px, c.median_px, c.filled_px);
   }
   if (!drivers::write_pgm16(args.get("--out"), w, h, d.data(), static_cast<std::size_t>(w), err)) {
     std::fprintf(stderr, "headcount disparity: %s\n", err.c_str());

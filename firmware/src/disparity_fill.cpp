@@ -1,4 +1,4 @@
-// firmware/src/disparity_fill.cpp — speckle removal and background-side gap filling of a full-frame disparity image.
+// firmware/src/disparity_fill.cpp — full-frame post-pass: truncated-search winners, median, speckles, background-side gap fill.
 #include "firmware/disparity_fill.hpp"
 
 #include <algorithm>
@@ -29,7 +29,7 @@ DisparityFill& DisparityFill::operator=(DisparityFill&&) noexcept = default;
 
 bool DisparityFill::init(int width, int height, const DisparityFillParams& p) {
   if (width <= 0 || height <= 0 || width > hc::cap::kMaxWidth || height > hc::cap::kMaxHeight) return false;
-  if (p.speckle_max_px < 0 || p.speckle_diff_q4 < 0 || p.max_gap_px < 0 || p.median_radius < 0 ||
+  if (p.matcher_radius < 0 || p.matcher_max_disparity < 0 || p.speckle_max_px < 0 || p.speckle_diff_q4 < 0 || p.max_gap_px < 0 || p.median_radius < 0 ||
       p.median_radius > kMaxMedianRadius)
     return false;
   auto s = std::unique_ptr<State>(new (std::nothrow) State);
@@ -120,6 +120,20 @@ DisparityFill::Counts DisparityFill::apply(ImageView<std::uint16_t> disp) {
   State& s = *s_;
   const int w = s.w, h = s.h;
   const DisparityFillParams& p = s.p;
+
+  // 0. Winners at the border-truncated end of the search: columns x < r + max_d - 1 could only try
+  //    d <= x - r.
+  if (p.matcher_max_disparity > 0) {
+    const int x_end = std::min(w, p.matcher_radius + p.matcher_max_disparity - 1);
+    for (int y = 0; y < h; ++y) {
+      std::uint16_t* row = disp.row(y);
+      for (int x = 0; x < x_end; ++x)
+        if (row[x] != 0 && (row[x] + 8) / 16 >= x - p.matcher_radius) {
+          row[x] = 0;
+          ++c.truncated_px;
+        }
+    }
+  }
 
   // 1. Median of the valid values (from a copy: the window must see the input, not its own output).
   if (p.median_radius > 0) {

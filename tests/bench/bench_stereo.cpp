@@ -5,7 +5,7 @@
 //            runs one workload N times and nothing else (for callgrind: instructions / N);
 //            MODE = masked | full | front (background+shadow+grey+masked stereo of both cameras) | bm
 //            (ci/bench.d/callgrind_front.sh turns two such runs into instructions per frame)
-//        hc_bench_stereo --middlebury-only 1 [--stereo U,LR,R] [--fill S,DIFF_Q4,GAP,VERT,BORDERS,MEDIAN_R]
+//        hc_bench_stereo --middlebury-only 1 [--stereo U,LR,R] [--fill S,DIFF_Q4,GAP,VERT,BORDERS,MEDIAN_R,TRUNC]
 //            the Middlebury table alone, with matcher / full-frame fill parameters overridden
 //        hc_bench_stereo --pair NAME,LEFT,RIGHT,TRUTH,SCALE,MAXD [--pair ...]
 //            the same table for other pairs instead (e.g. a simulator frame, truth/disparity, scale 16)
@@ -77,7 +77,7 @@ Score score(const cv::Mat& gt, int gt_scale, F&& disp_px) {
 }
 
 StereoParams g_override;  // --stereo uniqueness_pct,lr_tolerance_px,block_radius (sensitivity studies)
-DisparityFillParams g_fill;  // --fill speckle_max_px,speckle_diff_q4,max_gap_px,vertical,borders,median_radius
+DisparityFillParams g_fill;  // --fill speckle_max_px,speckle_diff_q4,max_gap_px,vertical,borders,median_radius,truncated
 
 struct Pair {
   std::string name, l, r, gt;  // the truth: 8- or 16-bit, disparity x scale, 0 = unknown
@@ -128,7 +128,14 @@ void middlebury() {
     const Score raw = score(gt, p.scale, ours_px);
     // The full-frame post-pass (speckles, background-side gap fill), default or --fill parameters.
     DisparityFill fill;
-    if (!fill.init(l.cols, l.rows, g_fill)) {
+    DisparityFillParams fp = g_fill;
+    if (fp.matcher_max_disparity < 0) {  // --fill ...,-1: no truncated-search test
+      fp.matcher_max_disparity = 0;
+    } else {
+      fp.matcher_radius = sp.block_radius;
+      fp.matcher_max_disparity = sp.max_disparity;
+    }
+    if (!fill.init(l.cols, l.rows, fp)) {
       std::printf("%s: fill init failed\n", p.name.c_str());
       continue;
     }
@@ -317,7 +324,10 @@ void speed(int w, int h, int max_d, int reps) {
   const ImageView<std::uint16_t> vd{d.data(), w, h, w, 1};
   const double t_full = median_ms(reps, [&] { m.compute(vl, vr, {}, {}, vd); });
   DisparityFill fill;
-  if (!fill.init(w, h, g_fill)) {
+  DisparityFillParams fp = g_fill;
+  fp.matcher_radius = sp.block_radius;
+  fp.matcher_max_disparity = fp.matcher_max_disparity < 0 ? 0 : sp.max_disparity;
+  if (!fill.init(w, h, fp)) {
     std::printf("fill init failed at %dx%d\n", w, h);
     return;
   }
@@ -402,8 +412,10 @@ int main(int argc, char** argv) {
                   &g_override.block_radius);
     if (!std::strcmp(argv[i], "--fill")) {
       int vert = g_fill.vertical, bord = g_fill.borders;
-      std::sscanf(argv[i + 1], "%d,%d,%d,%d,%d,%d", &g_fill.speckle_max_px, &g_fill.speckle_diff_q4, &g_fill.max_gap_px,
-                  &vert, &bord, &g_fill.median_radius);
+      int trunc = 1;
+      std::sscanf(argv[i + 1], "%d,%d,%d,%d,%d,%d,%d", &g_fill.speckle_max_px, &g_fill.speckle_diff_q4, &g_fill.max_gap_px,
+                  &vert, &bord, &g_fill.median_radius, &trunc);
+      g_fill.matcher_max_disparity = trunc ? 0 : -1;
       g_fill.vertical = vert != 0;
       g_fill.borders = bord != 0;
     }

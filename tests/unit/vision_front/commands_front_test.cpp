@@ -75,6 +75,51 @@ TEST(FrontCommands, DisparityFullFrameAndMasked) {
   fs::remove_all(d);
 }
 
+TEST(FrontCommands, DisparityFullFrameFillIsOnByDefaultAndOffWithMasksOrTheKey) {
+  const fs::path d = temp_dir("fill");
+  hc::test::Texture t(5);
+  const int w = 96, h = 72;
+  std::vector<std::uint8_t> l(w * h), r(w * h), m(w * h, 0), all(w * h, 255);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      l[y * w + x] = t.sample(x, y);
+      r[y * w + x] = t.sample(x + 5, y);
+    }
+  for (int y = 20; y < 50; ++y)
+    for (int x = 30; x < 70; ++x) m[y * w + x] = 255;
+  std::string err;
+  ASSERT_TRUE(hc::drivers::write_image8((d / "l.pgm").string(), w, h, 1, l.data(), w, err)) << err;
+  ASSERT_TRUE(hc::drivers::write_image8((d / "r.pgm").string(), w, h, 1, r.data(), w, err)) << err;
+  ASSERT_TRUE(hc::drivers::write_image8((d / "m.pgm").string(), w, h, 1, m.data(), w, err)) << err;
+  ASSERT_TRUE(hc::drivers::write_image8((d / "all.pgm").string(), w, h, 1, all.data(), w, err)) << err;
+  const std::string L = (d / "l.pgm").string(), R = (d / "r.pgm").string();
+  ASSERT_EQ(run({"disparity", "--left", L, "--right", R, "--max-disp", "16", "--out", (d / "on.pgm").string()}), 0);
+  ASSERT_EQ(run({"disparity", "--left", L, "--right", R, "--max-disp", "16", "--out", (d / "off.pgm").string(), "--set",
+                 "vision.fullframe.fill=false"}),
+            0);
+  ASSERT_EQ(run({"disparity", "--left", L, "--right", R, "--mask-left", (d / "m.pgm").string(), "--mask-right",
+                 (d / "all.pgm").string(), "--max-disp", "16", "--out", (d / "masked.pgm").string()}),
+            0);
+  hc::drivers::Image on, off, masked;
+  ASSERT_TRUE(hc::drivers::read_image((d / "on.pgm").string(), on, err)) << err;
+  ASSERT_TRUE(hc::drivers::read_image((d / "off.pgm").string(), off, err)) << err;
+  ASSERT_TRUE(hc::drivers::read_image((d / "masked.pgm").string(), masked, err)) << err;
+  // The corner no 11x11 window reaches: empty from the matcher, the neighbouring surface's with the fill.
+  EXPECT_EQ(off.pixels16[0], 0);
+  EXPECT_NEAR(on.pixels16[0], 5 * 16, 4);
+  std::size_t n_on = 0, n_off = 0;
+  for (std::size_t i = 0; i < on.pixels16.size(); ++i) {
+    n_on += on.pixels16[i] != 0;
+    n_off += off.pixels16[i] != 0;
+  }
+  EXPECT_EQ(n_on, static_cast<std::size_t>(w) * h);
+  EXPECT_LT(n_off, n_on);
+  // Subtraction stereo (masks) is never filled: outside the mask stays empty.
+  EXPECT_EQ(masked.pixels16[5 * w + 5], 0);
+  EXPECT_EQ(masked.pixels16[10 * w + 50], 0);
+  if (!::testing::Test::HasFailure()) fs::remove_all(d);
+}
+
 TEST(FrontCommands, SegmentWritesCdnetLabelsPerFrame) {
   const fs::path in = temp_dir("seg_in"), out = temp_dir("seg_out");
   const int w = 64, h = 48, n = 30;

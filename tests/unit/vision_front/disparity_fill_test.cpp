@@ -200,6 +200,31 @@ TEST(DisparityFill, MedianOfAnEvenCountIsTheMeanOfTheMiddleTwo) {
   EXPECT_EQ(d.at(11, 11), 40);
 }
 
+TEST(DisparityFill, WinnersAtTheBorderTruncatedEndOfTheSearchAreRemoved) {
+  // Matcher r = 5, 16 disparities: column x could only try d <= x - 5, up to x = 19.
+  Disp d;
+  d.at(7, 3) = 2 * 16;       // d = x - r: the last one tried, not known to be a minimum
+  d.at(8, 3) = 3 * 16 + 7;   // rounds to 3 = x - r
+  d.at(9, 3) = 3 * 16;       // below x - r = 4: a real minimum, kept
+  d.at(20, 3) = 15 * 16;     // x - r = 15 = max_disparity - 1: the search was complete there, kept
+  DisparityFillParams p = median_only(0);
+  p.matcher_radius = 5;
+  p.matcher_max_disparity = 16;
+  DisparityFill f;
+  ASSERT_TRUE(f.init(kW, kH, p));
+  EXPECT_EQ(f.apply(d.view()).truncated_px, 2u);
+  EXPECT_EQ(d.at(7, 3), 0);
+  EXPECT_EQ(d.at(8, 3), 0);
+  EXPECT_EQ(d.at(9, 3), 3 * 16);
+  EXPECT_EQ(d.at(20, 3), 15 * 16);
+  // Off (max_disparity 0): nothing removed.
+  d.at(7, 3) = 2 * 16;
+  p.matcher_max_disparity = 0;
+  ASSERT_TRUE(f.init(kW, kH, p));
+  EXPECT_EQ(f.apply(d.view()).truncated_px, 0u);
+  EXPECT_EQ(d.at(7, 3), 2 * 16);
+}
+
 TEST(DisparityFill, AllOffChangesNothingAndBadInputIsRefused) {
   Disp d;
   d.fill_rect(0, 0, kW - 1, kH - 1, 3 * 16);

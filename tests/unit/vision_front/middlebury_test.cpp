@@ -37,7 +37,10 @@ double bad1(const std::string& scene, const char* l, const char* r, const char* 
   m.compute({gl.data(), w, h, w, 1}, {gr.data(), w, h, w, 1}, {}, {}, {d.data(), w, h, w, 1});
   if (fill) {
     DisparityFill f;
-    EXPECT_TRUE(f.init(w, h, DisparityFillParams{}));
+    DisparityFillParams fp;
+    fp.matcher_radius = p.block_radius;
+    fp.matcher_max_disparity = p.max_disparity;
+    EXPECT_TRUE(f.init(w, h, fp));
     f.apply({d.data(), w, h, w, 1});
   }
   long known = 0, bad = 0;
@@ -66,10 +69,11 @@ TEST(FrontMiddlebury, FullFrameFillBeatsStereoBM) {
   if (t < 0) GTEST_SKIP() << "Middlebury data absent under " << HC_SHARED_DATA_DIR << "/middlebury";
   const double v = bad1("venus", "im2.png", "im6.png", "disp2.pgm", 8, 32, true);
   ASSERT_GE(v, 0);
-  // With the full-frame fill (defaults): below OpenCV StereoBM's best block (13.9 % / 20.6 %) and
-  // SGBM's sample settings (8.0 % / 10.0 %) on both, with a margin; the matcher alone is 16.3 % / 10.8 %.
+  // With the full-frame fill (defaults; here about 7.3 % / 2.1 %): below OpenCV StereoBM's best
+  // block (13.9 % / 20.6 %) and SGBM's sample settings (8.0 % / 10.0 %) on both; the matcher alone
+  // is 16.3 % / 10.8 %.
   EXPECT_LT(t, 8.0) << "tsukuba bad-1 %, with the fill";
-  EXPECT_LT(v, 6.0) << "venus bad-1 %, with the fill";
+  EXPECT_LT(v, 4.0) << "venus bad-1 %, with the fill";
 }
 
 }  // namespace
