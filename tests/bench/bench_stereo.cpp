@@ -5,6 +5,10 @@
 //            runs one workload N times and nothing else (for callgrind: instructions / N);
 //            MODE = masked | full | front (background+shadow+grey+masked stereo of both cameras) | bm
 //            (ci/bench.d/callgrind_front.sh turns two such runs into instructions per frame)
+//        hc_bench_stereo --middlebury-only 1 [--stereo U,LR,R] [--fill S,DIFF_Q4,GAP,VERT,BORDERS,MEDIAN_R,TRUNC]
+//            the Middlebury table alone, with matcher / full-frame fill parameters overridden
+//        hc_bench_stereo --pair NAME,LEFT,RIGHT,TRUTH,SCALE,MAXD [--pair ...]
+//            the same table for other pairs instead (e.g. a simulator frame, truth/disparity, scale 16)
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -20,6 +24,7 @@
 #include <vector>
 
 #include "firmware/background.hpp"
+#include "firmware/disparity_fill.hpp"
 #include "firmware/shadow.hpp"
 #include "firmware/stereo.hpp"
 
@@ -54,7 +59,7 @@ Score score(const cv::Mat& gt, int gt_scale, F&& disp_px) {
   long known = 0, b1 = 0, b2 = 0, have = 0;
   for (int y = 0; y < gt.rows; ++y)
     for (int x = 0; x < gt.cols; ++x) {
-      const int g = gt.at<std::uint8_t>(y, x);
+      const int g = gt.at<int>(y, x);
       if (g == 0) continue;
       ++known;
       const double d = disp_px(x, y);
@@ -72,46 +77,70 @@ Score score(const cv::Mat& gt, int gt_scale, F&& disp_px) {
 }
 
 StereoParams g_override;  // --stereo uniqueness_pct,lr_tolerance_px,block_radius (sensitivity studies)
+DisparityFillParams g_fill;  // --fill speckle_max_px,speckle_diff_q4,max_gap_px,vertical,borders,median_radius,truncated
+
+struct Pair {
+  std::string name, l, r, gt;  // the truth: 8- or 16-bit, disparity x scale, 0 = unknown
+  int scale;
+  int max_d;
+};
+
+// --pair NAME,LEFT,RIGHT,TRUTH,SCALE,MAXD: score another pair (e.g. a simulator frame and its
+// truth/disparity, scale 16) in the same table, paths absolute.
+std::vector<Pair> g_pairs;
 
 void middlebury() {
-  struct Pair {
-    const char* name;
-    const char* l;
-    const char* r;
-    const char* gt;
-    int scale;
-    int max_d;
-  };
-  const Pair pairs[] = {{"tsukuba", "im3.png", "im4.png", "disp3.pgm", 16, 16},
-                        {"venus", "im2.png", "im6.png", "disp2.pgm", 8, 32}};
-  const std::string dir = std::string(HC_SHARED_DATA_DIR) + "/middlebury/";
+  std::vector<Pair> pairs = {{"tsukuba", "tsukuba/im3.png", "tsukuba/im4.png", "tsukuba/disp3.pgm", 16, 16},
+                             {"venus", "venus/im2.png", "venus/im6.png", "venus/disp2.pgm", 8, 32}};
+  std::string dir = std::string(HC_SHARED_DATA_DIR) + "/middlebury/";
+  if (!g_pairs.empty()) {
+    pairs = g_pairs;
+    dir.clear();
+  }
   std::printf("## Middlebury bad-1 (share of known pixels off by > 1 px or missing; lower is better)\n");
   std::printf("%-8s %5s | %-26s | %-26s | %-26s\n", "scene", "ndisp", "headcount census  b1/b2/dens",
               "StereoBM best blk b1/b2/dens", "StereoSGBM  b1/b2/dens");
   for (const Pair& p : pairs) {
-    cv::Mat l = cv::imread(dir + p.name + "/" + p.l, cv::IMREAD_GRAYSCALE);
-    cv::Mat r = cv::imread(dir + p.name + "/" + p.r, cv::IMREAD_GRAYSCALE);
-    cv::Mat gt = cv::imread(dir + p.name + "/" + p.gt, cv::IMREAD_GRAYSCALE);
-    if (l.empty() || r.empty() || gt.empty()) {
-      std::printf("SKIP: %s%s not found (public data absent)\n", dir.c_str(), p.name);
+    cv::Mat l = cv::imread(dir + p.l, cv::IMREAD_GRAYSCALE);
+    cv::Mat r = cv::imread(dir + p.r, cv::IMREAD_GRAYSCALE);
+    cv::Mat gt8 = cv::imread(dir + p.gt, cv::IMREAD_ANYDEPTH), gt;
+    if (l.empty() || r.empty() || gt8.empty()) {
+      std::printf("SKIP: %s%s not found (public data absent)\n", dir.c_str(), p.l.c_str());
       continue;
     }
+    gt8.convertTo(gt, CV_32S);
     // Ours, full-frame, default parameters.
     StereoMatcher m;
     StereoParams sp = g_override;
     sp.max_disparity = p.max_d;
     if (!m.init(l.cols, l.rows, sp)) {
-      std::printf("%s: matcher init failed\n", p.name);
+      std::printf("%s: matcher init failed\n", p.name.c_str());
       continue;
     }
     std::vector<std::uint16_t> d(static_cast<std::size_t>(l.cols) * l.rows);
     m.compute({l.ptr<std::uint8_t>(), l.cols, l.rows, static_cast<int>(l.step), 1},
               {r.ptr<std::uint8_t>(), r.cols, r.rows, static_cast<int>(r.step), 1}, {}, {},
               {d.data(), l.cols, l.rows, l.cols, 1});
-    const Score ours = score(gt, p.scale, [&](int x, int y) {
+    const auto ours_px = [&](int x, int y) {
       const int v = d[static_cast<std::size_t>(y) * l.cols + x];
       return v == 0 ? -1.0 : v / 16.0;
-    });
+    };
+    const Score raw = score(gt, p.scale, ours_px);
+    // The full-frame post-pass (speckles, background-side gap fill), default or --fill parameters.
+    DisparityFill fill;
+    DisparityFillParams fp = g_fill;
+    if (fp.matcher_max_disparity < 0) {  // --fill ...,-1: no truncated-search test
+      fp.matcher_max_disparity = 0;
+    } else {
+      fp.matcher_radius = sp.block_radius;
+      fp.matcher_max_disparity = sp.max_disparity;
+    }
+    if (!fill.init(l.cols, l.rows, fp)) {
+      std::printf("%s: fill init failed\n", p.name.c_str());
+      continue;
+    }
+    fill.apply({d.data(), l.cols, l.rows, l.cols, 1});
+    const Score ours = score(gt, p.scale, ours_px);
     // StereoBM: the best block size of 5..21 (generous to the peer), other settings default.
     Score bm_best{101, 101, 0};
     int bm_blk = 0;
@@ -136,9 +165,11 @@ void middlebury() {
       const int v = so.at<std::int16_t>(y, x);
       return v <= 0 ? -1.0 : v / 16.0;
     });
-    std::printf("%-8s %5d | %6.2f%% %6.2f%% %5.1f%%     | %6.2f%% %6.2f%% %5.1f%% (%2d) | %6.2f%% %6.2f%% %5.1f%%\n", p.name,
+    std::printf("%-8s %5d | %6.2f%% %6.2f%% %5.1f%%     | %6.2f%% %6.2f%% %5.1f%% (%2d) | %6.2f%% %6.2f%% %5.1f%%\n", p.name.c_str(),
                 p.max_d, ours.bad1, ours.bad2, ours.density, bm_best.bad1, bm_best.bad2, bm_best.density, bm_blk,
                 sgs.bad1, sgs.bad2, sgs.density);
+    std::printf("%-8s %5s | %6.2f%% %6.2f%% %5.1f%%     (matcher alone, without the fill post-pass)\n", "", "",
+                raw.bad1, raw.bad2, raw.density);
   }
 }
 
@@ -292,6 +323,20 @@ void speed(int w, int h, int max_d, int reps) {
   const ImageView<const std::uint8_t> ml{s.mask_l.data(), w, h, w, 1}, mr{s.mask_r.data(), w, h, w, 1};
   const ImageView<std::uint16_t> vd{d.data(), w, h, w, 1};
   const double t_full = median_ms(reps, [&] { m.compute(vl, vr, {}, {}, vd); });
+  DisparityFill fill;
+  DisparityFillParams fp = g_fill;
+  fp.matcher_radius = sp.block_radius;
+  fp.matcher_max_disparity = fp.matcher_max_disparity < 0 ? 0 : sp.max_disparity;
+  if (!fill.init(w, h, fp)) {
+    std::printf("fill init failed at %dx%d\n", w, h);
+    return;
+  }
+  m.compute(vl, vr, {}, {}, vd);
+  const std::vector<std::uint16_t> full = d;
+  const double t_fill = median_ms(reps, [&] {
+    d = full;  // the same full-frame output each time (a copy of w x h values, included)
+    fill.apply(vd);
+  });
   const double t_mask = median_ms(reps, [&] { m.compute(vl, vr, ml, mr, vd); });
   Front f;
   if (!f.init(s, max_d)) {
@@ -313,6 +358,7 @@ void speed(int w, int h, int max_d, int reps) {
               w, h, max_d, reps, 100 * s.fg_share, 100.0 * fg / static_cast<double>(f.lab_l.size()));
   std::printf("%-52s %9.3f ms  1.00\n", "OpenCV StereoBM full-frame (block 9)", t_bm);
   std::printf("%-52s %9.3f ms  %.3f x BM\n", "headcount stereo full-frame", t_full, t_full / t_bm);
+  std::printf("%-52s %9.3f ms  %.3f x BM\n", "  + full-frame fill post-pass (defaults or --fill)", t_fill, t_fill / t_bm);
   std::printf("%-52s %9.3f ms  %.3f x BM\n", "headcount subtraction stereo (people masks)", t_mask, t_mask / t_bm);
   std::printf("%-52s %9.3f ms  %.3f x BM\n", "front end, both cameras: background + shadow + grey + stereo", t_front,
               t_front / t_bm);
@@ -364,6 +410,22 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--stereo"))
       std::sscanf(argv[i + 1], "%d,%d,%d", &g_override.uniqueness_pct, &g_override.lr_tolerance_px,
                   &g_override.block_radius);
+    if (!std::strcmp(argv[i], "--fill")) {
+      int vert = g_fill.vertical, bord = g_fill.borders;
+      int trunc = 1;
+      std::sscanf(argv[i + 1], "%d,%d,%d,%d,%d,%d,%d", &g_fill.speckle_max_px, &g_fill.speckle_diff_q4, &g_fill.max_gap_px,
+                  &vert, &bord, &g_fill.median_radius, &trunc);
+      g_fill.matcher_max_disparity = trunc ? 0 : -1;
+      g_fill.vertical = vert != 0;
+      g_fill.borders = bord != 0;
+    }
+    if (!std::strcmp(argv[i], "--pair")) {
+      char n[256], a[1024], b[1024], c[1024];
+      int sc = 0, md = 0;
+      if (std::sscanf(argv[i + 1], "%255[^,],%1023[^,],%1023[^,],%1023[^,],%d,%d", n, a, b, c, &sc, &md) == 6)
+        g_pairs.push_back({n, a, b, c, sc, md});
+      mode = "middlebury";
+    }
     if (!std::strcmp(argv[i], "--middlebury-only")) mode = "middlebury";
   }
   if (mode == "middlebury") {
