@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # ci/bench.d/accuracy.sh BUILD_DIR — renders every shipped scenario, runs `headcount eval` on it with
 # shadow detection on and off, and prints one table (docs/accuracy.md explains the columns).
-# Counts are shown as counted/countable(all truth crossings) per line and direction.
+# Counts are shown as counted/countable(all truth crossings) per line and direction. The last column,
+# "MOTA<=2px", is MOTA (shadow detection on) within the rated range: people whose disparity is at least
+# 2 px (z <= b*f/2; `headcount eval --max-range-mm`).
 set -u
 build=${1:-build}
 hc="$build/headcount"
@@ -9,7 +11,7 @@ hc="$build/headcount"
 src=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-printf '%-16s %-7s %-28s %6s %6s %7s %8s %8s %8s\n' scenario shadow "count acc (min line/dir)" MOTA IDF1 "IDSW/100" "err@5m%" "shadowF" "shdw>fg%"
+printf '%-16s %-7s %-28s %6s %6s %7s %8s %8s %8s %9s\n' scenario shadow "count acc (min line/dir)" MOTA IDF1 "IDSW/100" "err@5m%" "shadowF" "shdw>fg%" "MOTA<=2px"
 status=0
 for s in "$src"/board/host-sim/scenarios/*.ini; do
   name=$(basename "$s" .ini)
@@ -18,20 +20,37 @@ for s in "$src"/board/host-sim/scenarios/*.ini; do
   if ! "$hc" sim --scenario "$s" --out "$tmp/$name" "${frames[@]}" >"$tmp/$name.sim.log" 2>&1; then
     echo "accuracy: sim $name failed: $(tail -1 "$tmp/$name.sim.log")"; status=1; continue
   fi
+  range=$(awk -F' *= *' '$1=="focal_px"{f=$2} $1=="baseline_mm"{b=$2} END{printf "%d", f*b/2}' "$tmp/$name/calib.ini")
+  "$hc" eval "$tmp/$name" --board "$src/board/host-sim" --max-range-mm "$range" --json "$tmp/$name.rated.json" \
+    >/dev/null 2>&1 || { echo "accuracy: eval $name --max-range-mm failed"; status=1; }
   for shadow in true false; do
     if ! "$hc" eval "$tmp/$name" --board "$src/board/host-sim" --set vision.shadow.enabled=$shadow \
          --json "$tmp/$name.$shadow.json" >"$tmp/$name.$shadow.txt" 2>&1; then
       echo "accuracy: eval $name failed: $(tail -1 "$tmp/$name.$shadow.txt")"; status=1; continue
     fi
-    python3 - "$tmp/$name.$shadow.json" "$name" "$shadow" <<'PY'
-import json, sys
+    rated="$tmp/$name.rated.json"; [ "$shadow" = true ] || rated=""
+    python3 - "$tmp/$name.$shadow.json" "$name" "$shadow" "$rated" "$range" <<'PY'
+import json, os, sys
 j = json.load(open(sys.argv[1]))
+r = json.load(open(sys.argv[4])) if sys.argv[4] and os.path.exists(sys.argv[4]) else None
+rated = f"{r['mota']:6.3f}@{int(sys.argv[5])//1000}m" if r else ""
+
 lines = " ".join(f"{l['name']}:{l['in']}/{l['truth_in']}({l['all_truth_in']})in,{l['out']}/{l['truth_out']}({l['all_truth_out']})out" for l in j["lines"])
 near5 = [b for b in j["pos_err"] if b["band_m"] == 5]
 e5 = f"{near5[0]['pct']:.2f}" if near5 else "-"
 print(f"{sys.argv[2]:<16} {sys.argv[3]:<7} {100*j['min_count_accuracy']:6.1f}%  {lines}")
-print(f"{'':<16} {'':<7} {'':<28} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f} {e5:>8} {j['shadow_f']:8.3f} {j.get('shadow_as_fg_pct',0):8.2f}")
+print(f"{'':<16} {'':<7} {'':<28} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f} {e5:>8} {j['shadow_f']:8.3f} {j.get('shadow_as_fg_pct',0):8.2f} {rated:>9}")
 PY
   done
 done
+python3 - "$tmp" <<'PY'
+import glob, json, os, sys
+for shadow in ("true", "false"):
+    err = n = 0
+    for f in sorted(glob.glob(os.path.join(sys.argv[1], f"*.{shadow}.json"))):
+        for l in json.load(open(f))["lines"]:
+            err += abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"])
+            n += l["truth_in"] + l["truth_out"]
+    print(f"shadow {shadow}: sum over scenarios, lines and directions of |counted - countable| = {err} of {n} countable crossings")
+PY
 exit $status
