@@ -148,11 +148,11 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
         s.pending_pos[li] = pos;
         continue;
       }
-      remember(li, now, pos);
+      remember(frame_, li, now, pos);
       if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), now > 0};
     } else if (s.pending[li] != 0 && measured && s_mm * s.pending[li] > 0) {
       // Measured past the line: the crossing made while predicted only is confirmed.
-      remember(li, s.pending[li], s.pending_pos[li]);
+      remember(s.pending_frame[li], li, s.pending[li], s.pending_pos[li]);
       if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), s.pending[li] > 0};
       s.pending[li] = 0;
     }
@@ -160,16 +160,16 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
   return n;
 }
 
-void Counter::remember(int line, std::int8_t dir, const Vec3Mm& pos) {
-  recent_[recent_next_] = {frame_, static_cast<std::uint8_t>(line), dir, pos};
+void Counter::remember(std::uint32_t frame, int line, std::int8_t dir, const Vec3Mm& pos) {
+  recent_[recent_next_] = {frame, static_cast<std::uint8_t>(line), dir, pos};
   recent_next_ = (recent_next_ + 1) % kRecent;
 }
 
 bool Counter::counted_nearby(int line, std::int8_t dir, std::uint32_t frame, const Vec3Mm& pos) const {
   for (const Counted& c : recent_) {
     if (c.frame == 0 || c.line != line || c.dir != dir) continue;
-    const std::uint32_t df = c.frame > frame ? c.frame - frame : frame - c.frame;
-    if (df > static_cast<std::uint32_t>(kRecountFrames)) continue;
+    // Only a crossing made after the pending one: a person ahead in a queue crosses before.
+    if (c.frame < frame || c.frame - frame > static_cast<std::uint32_t>(kRecountFrames)) continue;
     const std::int64_t dx = pos.x_mm - c.pos.x_mm, dy = pos.y_mm - c.pos.y_mm, dz = pos.z_mm - c.pos.z_mm;
     if (dx * dx + dy * dy + dz * dz <= std::int64_t{kRecountMm} * kRecountMm) return true;
   }
@@ -195,7 +195,7 @@ int Counter::end_frame(Crossing* out, std::uint32_t* ids, int capacity) {
         ++pending_dropped_;
       } else {
         if (n >= capacity) continue;  // no room this frame: stays pending until the next
-        remember(k, l.pending[k], l.pending_pos[k]);
+        remember(l.pending_frame[k], k, l.pending[k], l.pending_pos[k]);
         out[n] = {static_cast<std::uint8_t>(k), l.pending[k] > 0};
         if (ids) ids[n] = l.id;
         ++n;

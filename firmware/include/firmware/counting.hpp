@@ -73,9 +73,9 @@ class Counter {
   // made while predicted only is held pending: counted as soon as a measurement (of this track, or of
   // the track that inherits it by hand-over) shows the person on the new side; dropped when the track
   // comes back on the old side; and when the track is lost with nobody inheriting it, counted by
-  // end_frame() kHandoverFrames later unless another track counted the same line and direction within
-  // kRecountMm and kRecountFrames of it (then the coasting track was a second track on a person already
-  // counted, as after an ID swap).
+  // end_frame() kHandoverFrames later unless another track crossed the same line in the same direction
+  // at most kRecountFrames after it and within kRecountMm of it (then the coasting track ran ahead of
+  // the person's own track, as after an ID swap: the person was counted by that one).
   int observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity,
               bool measured = true);
   // Height of `head` above line `line`'s floor plane, mm.
@@ -129,13 +129,13 @@ class Counter {
   // Crossings counted recently (ring of kRecent; when full the oldest is overwritten), for the
   // duplicate test of pending crossings.
   struct Counted {
-    std::uint32_t frame = 0;  // 0 = empty
+    std::uint32_t frame = 0;  // when the line was crossed (a pending crossing: when it was made); 0 = empty
     std::uint8_t line = 0;
     std::int8_t dir = 0;
     Vec3Mm pos;  // where the counting track was then
   };
   static constexpr int kRecent = 2 * hc::cap::kMaxTracks;
-  void remember(int line, std::int8_t dir, const Vec3Mm& pos);
+  void remember(std::uint32_t frame, int line, std::int8_t dir, const Vec3Mm& pos);
   bool counted_nearby(int line, std::int8_t dir, std::uint32_t frame, const Vec3Mm& pos) const;
   Geo geo_[hc::cap::kMaxLines] = {};
   int n_lines_ = 0;

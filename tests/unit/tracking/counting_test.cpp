@@ -225,6 +225,31 @@ TEST(TrackCounting, APredictedCrossingOfATrackLostForGoodCountsLateUnlessAnother
   }
 }
 
+TEST(TrackCounting, APersonAheadInAQueueDoesNotHideAPredictedCrossingBehindThem) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  int in = 0;
+  auto both = [&](int z0, bool m0, int z1) {
+    c->begin_frame();
+    Counter::Crossing cr[4];
+    std::uint32_t ids[4];
+    int n = z0 ? c->observe(0, 1, {0, 2000, z0}, {0, 1300, z0}, cr, 4, m0) : 0;
+    n += c->observe(1, 2, {200, 2000, z1}, {200, 1300, z1}, cr + n, 4 - n, true);
+    for (int i = 0; i < n; ++i) in += cr[i].in;
+    n = c->end_frame(cr, ids, 4);
+    for (int i = 0; i < n; ++i) in += cr[i].in;
+  };
+  both(5400, true, 4600);
+  both(5000, true, 4200);
+  both(4600, true, 3600);  // slot 1, ahead, counts from measurements
+  both(4200, false, 3300);
+  both(3600, false, 3000);  // slot 0, 600 mm behind, coasts across after it
+  for (int k = 0; k < Counter::kHandoverFrames + 5; ++k) both(0, false, 2900 - 10 * k);
+  EXPECT_EQ(in, 2);
+  EXPECT_EQ(c->pending_dropped(), 0u);
+}
+
 TEST(TrackCounting, FlushSettlesTheCrossingsStillPendingAtTheEndOfARecording) {
   const CountLineDef l = door();
   auto c = std::make_unique<Counter>();
