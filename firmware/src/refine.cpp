@@ -6,18 +6,47 @@
 #include <cstdlib>
 
 #include "firmware/capacity.hpp"
+#include "firmware/front_vec.hpp"
 
 namespace hc::fw {
 
 namespace {
-// 3x3 binomial smoothing at an integer position, times 16. Point-sampled or sharp images carry
+// 3x3 binomial smoothing (times 16) of row y at x in [lo, hi]: point-sampled or sharp images carry
 // detail above the pixel grid's Nyquist limit, which locks linear-interpolation estimates to whole
-// pixels; smoothing first removes most of that bias.
-inline std::int32_t smooth16(ImageView<const std::uint8_t> im, int x, int y) {
-  const std::uint8_t* a = im.row(y - 1) + x;
-  const std::uint8_t* b = im.row(y) + x;
-  const std::uint8_t* c = im.row(y + 1) + x;
-  return (a[-1] + 2 * a[0] + a[1]) + 2 * (b[-1] + 2 * b[0] + b[1]) + (c[-1] + 2 * c[0] + c[1]);
+// pixels; smoothing first removes most of that bias. Separable, (1 2 1) down the columns, then
+// across: the same integer sums as the 3x3 kernel, vectorised. Needs columns lo - 1 .. hi + 1.
+HC_VEC void smooth_row16(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b,
+                         const std::uint8_t* __restrict c, int lo, int hi, std::int32_t* __restrict out) {
+  std::int32_t v[hc::cap::kMaxWidth + 2];  // column sums of x in lo - 1 .. hi + 1, at v[x - lo + 1]
+  const int n = hi - lo + 3;
+  a += lo - 1, b += lo - 1, c += lo - 1;
+  for (int i = 0; i < n; ++i) v[i] = a[i] + 2 * b[i] + c[i];
+  for (int i = 0; i + 2 < n; ++i) out[lo + i] = v[i] + 2 * v[i + 1] + v[i + 2];
+}
+
+// One row's Gauss-Newton sums over x in [lo, hi]: pixels whose own disparity is within tol_q4 of the
+// region's and whose residual e = R(x - d) - L(x) is within max_e; g is 2 * 16 * the left gradient.
+// sr holds the right row's smoothed samples; x - d lands at its whole pixel x + k.
+struct RowSums {
+  std::int64_t gg = 0, ge = 0;
+  int used = 0;
+};
+HC_VEC RowSums row_sums(const std::uint16_t* __restrict dq, const std::int32_t* __restrict sl,
+                        const std::int32_t* __restrict sr, int k, int lo, int hi, std::int32_t a, std::int32_t mean_q4,
+                        std::int32_t tol_q4, std::int32_t max_e) {
+  std::int64_t gg = 0, ge = 0;
+  int used = 0;
+  for (int x = lo; x <= hi; ++x) {
+    const std::int32_t dd = static_cast<std::int32_t>(dq[x]) - mean_q4;
+    const std::int32_t rv = sr[x + k] * (256 - a) + sr[x + k + 1] * a;
+    const std::int32_t e = rv - sl[x] * 256;
+    const bool ok = (dq[x] != 0) & (dd <= tol_q4) & (-dd <= tol_q4) & (e <= max_e) & (e >= -max_e);
+    const std::int32_t g = ok ? sl[x + 1] - sl[x - 1] : 0;  // |g| <= 16 * 255: g * g fits 32 bits
+    gg += g * g;
+    ge += static_cast<std::int64_t>(g) * e;
+    used += ok;
+  }
+  return {gg, ge, used};
 }
 }  // namespace
 
@@ -46,26 +75,20 @@ std::int32_t refine_disparity_q8(ImageView<const std::uint8_t> left, ImageView<c
       const std::int32_t d_row_q8 = static_cast<std::int32_t>((d0_q12 + d1_q12 * dv) / 16);
       // The row's smoothed samples once: left at x0-1 .. x1+1, right where x - d lands.
       const int rlo = std::max(1, x0 - (d_row_q8 >> 8) - 1), rhi = std::min(w - 2, x1 - (d_row_q8 >> 8) + 1);
-      for (int x = x0 - 1; x <= x1 + 1; ++x) sl[x] = smooth16(left, x, y);
-      for (int x = rlo; x <= rhi; ++x) sr[x] = smooth16(right, x, y);
-      for (int x = x0; x <= x1; ++x) {
-        if (dq[x] == 0 || std::abs(static_cast<std::int32_t>(dq[x]) - mean_q4) > p.tolerance_q4) continue;
-        const std::int32_t xr_q8 = x * 256 - d_row_q8;
-        if (xr_q8 < 256) continue;
-        const std::int32_t xi = xr_q8 >> 8, a = xr_q8 & 255;
-        if (xi + 2 >= w || xi < rlo || xi + 1 > rhi) continue;
-        const std::int32_t rv = sr[xi] * (256 - a) + sr[xi + 1] * a;
-        const std::int32_t e = rv - sl[x] * 256;
-        if (e > max_e || e < -max_e) continue;
-        const std::int64_t g = sl[x + 1] - sl[x - 1];  // 2 * 16 * gradient
-        const std::int64_t gg = g * g, ge = g * e;
-        a00 += gg;
-        a01 += gg * dv;
-        a11 += gg * dv * dv;
-        b0 += ge;
-        b1 += ge * dv;
-        ++used;
-      }
+      if (x0 - 1 <= x1 + 1) smooth_row16(left.row(y - 1), left.row(y), left.row(y + 1), x0 - 1, x1 + 1, sl);
+      if (rlo <= rhi) smooth_row16(right.row(y - 1), right.row(y), right.row(y + 1), rlo, rhi, sr);
+      // x - d lands at xi = x + k, fraction a (both constant along the row); the right samples
+      // xi and xi + 1 exist for x in [lo, hi].
+      const std::int32_t k = (-d_row_q8) >> 8, a = (-d_row_q8) & 255;
+      const int lo = std::max(x0, rlo - k), hi = std::min(x1, rhi - 1 - k);
+      if (lo > hi) continue;
+      const RowSums rs = row_sums(dq, sl, sr, k, lo, hi, a, mean_q4, p.tolerance_q4, max_e);
+      a00 += rs.gg;  // the sums of gg dv and gg dv^2 of a row are its sum of gg times dv, dv^2
+      a01 += rs.gg * dv;
+      a11 += rs.gg * dv * dv;
+      b0 += rs.ge;
+      b1 += rs.ge * dv;
+      used += rs.used;
     }
     if (used < p.min_pixels || a00 < static_cast<std::int64_t>(used) * 4 * 256) break;
     // Normal equations A (delta0, delta1) = 32 b (e = g * delta_q12 / 32). Scale the sums down so
