@@ -68,6 +68,8 @@ namespace {
 constexpr int kMinLearnStep_q8 = 32;  // 1/8 grey level
 typedef std::uint16_t VecU16 __attribute__((vector_size(32)));  // 16 samples (GCC/Clang vector extension)
 typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
+typedef std::int8_t VecS8 __attribute__((vector_size(16)));
+typedef std::int16_t VecS16 __attribute__((vector_size(32)));
 constexpr int kVecSamples = 16;
 
 // One row while learning: running median (clamped step), spread from clipped deviations.
@@ -128,14 +130,12 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
 
 // Rounded shifts of a magnitude D >= 0 in 16 bits, no overflow (the 32-bit forms below add first):
 // up(D) = (D + 2^(s-1)) >> s, down(D) = -((-D + 2^(s-1)) >> s) = (D + 2^(s-1) - 1) >> s (D >= 1).
-inline __attribute__((always_inline)) VecU16 round_up_shift(VecU16 d, int s) {
-  return s == 0 ? d : static_cast<VecU16>(((d >> (s - 1)) + 1) >> 1);
-}
-inline __attribute__((always_inline)) VecU16 round_down_shift(VecU16 d, int s) {
-  return s == 0 ? d : static_cast<VecU16>((((d - 1) >> (s - 1)) + 1) >> 1);
+// Both are ((m >> (s - 1)) + 1) >> 1 with m = D (up) or D - 1 (down), so one m serves both shifts.
+inline __attribute__((always_inline)) VecU16 round_shift(VecU16 d, VecU16 m, int s) {
+  return s == 0 ? d : static_cast<VecU16>(((m >> (s - 1)) + 1) >> 1);
 }
 
-// Pass C: per sample update; fs[i] != 0 where the sample's pixel is foreground. Sixteen samples
+// Pass C: per sample update; fs[i] is 0xFF where the sample's pixel is foreground, else 0. Sixteen samples
 // per step in 16-bit lanes: |I - B| and the steps are computed as magnitudes with a sign (the
 // background never leaves [0, 0xFF00]: each step is at most the distance to I, so no clamp), the
 // tail with the same formula in int.
@@ -150,12 +150,12 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
     std::memcpy(&b0, bg + i, sizeof b0);
     std::memcpy(&s0, sp + i, sizeof s0);
     const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
-    const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(fs8, VecU16) != 0);
+    // fs is 0 or 0xFF (the mask's labels): sign extension makes the lane mask.
+    const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(reinterpret_cast<VecS8>(fs8), VecS16));
     const VecU16 up = reinterpret_cast<VecU16>(a >= b0);
     const VecU16 d = up ? a - b0 : b0 - a;  // |I - B|, >= 1 where !up
-    const VecU16 step_b = up ? round_up_shift(d, sb) : round_down_shift(d, sb);
-    const VecU16 step_f = up ? round_up_shift(d, sf) : round_down_shift(d, sf);
-    const VecU16 step = fg ? step_f : step_b;
+    const VecU16 m = d + ~up;  // up is all ones where I >= B: m = d there, d - 1 elsewhere
+    const VecU16 step = fg ? round_shift(d, m, sf) : round_shift(d, m, sb);
     const VecU16 b = up ? b0 + step : b0 - step;
     b8 = __builtin_convertvector((b + 128) >> 8, VecU8);
     // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude.
@@ -198,7 +198,7 @@ HC_VEC int combine_row1(const std::uint8_t* __restrict f, std::uint8_t* __restri
   }
   return count;
 }
-// The pixel's class for each of its three samples (fs[i] != 0: foreground).
+// The pixel's class for each of its three samples (the mask's 0 / 0xFF).
 HC_VEC void expand_row3(const std::uint8_t* __restrict mask, std::uint8_t* __restrict fs, int w) {
   for (int x = 0; x < w; ++x) {
     fs[3 * x] = mask[x];
