@@ -2,7 +2,24 @@
 #pragma GCC optimize("O3")
 #include "firmware/bg_depth.hpp"
 
+#include "firmware/front_vec.hpp"
+
 namespace hc::fw {
+
+namespace {
+// The default test on x in [lo, hi] (a constant margin), branch-free: returns the pixels dropped.
+HC_VEC std::uint32_t drop_row(std::uint16_t* __restrict d, const std::uint16_t* __restrict b, int lo, int hi,
+                              std::int32_t m, std::int32_t minb) {
+  std::uint32_t row_dropped = 0;
+  for (int x = lo; x <= hi; ++x) {
+    const std::int32_t dv = d[x], bv = b[x];
+    const bool drop = dv != 0 && bv >= minb && dv <= bv + m;
+    row_dropped += drop;
+    d[x] = static_cast<std::uint16_t>(drop ? 0 : dv);
+  }
+  return row_dropped;
+}
+}  // namespace
 
 std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, ImageView<const std::uint16_t> background_q4,
                                     const BgDepthParams& p) {
@@ -16,16 +33,9 @@ std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, Image
     const std::uint16_t* b = background_q4.row(y);
     if (p.margin_pct == 0) {  // the default: a constant margin, branch-free (vectorises)
       const std::int32_t m = p.margin_q4, minb = p.min_background_q4 > 0 ? p.min_background_q4 : 1;
-      std::uint32_t row_dropped = 0;
       int lo = 0, hi = w - 1;  // only the row's extent of disparities (most rows are empty)
       nonzero_extent(d, lo, hi);
-      for (int x = lo; x <= hi; ++x) {
-        const std::int32_t dv = d[x], bv = b[x];
-        const bool drop = dv != 0 && bv >= minb && dv <= bv + m;
-        row_dropped += drop;
-        d[x] = static_cast<std::uint16_t>(drop ? 0 : dv);
-      }
-      dropped += row_dropped;
+      if (lo <= hi) dropped += drop_row(d, b, lo, hi, m, minb);
       continue;
     }
     for (int x = 0; x < w; ++x) {

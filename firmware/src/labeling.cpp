@@ -15,27 +15,6 @@ constexpr std::int64_t div_round(std::int64_t n, std::int64_t d) {  // d > 0
 std::int32_t clamp32(std::int64_t v) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(v, -2000000000, 2000000000));
 }
-// First / last pixel of a row with a disparity (w / -1 when none), four pixels per step.
-int first_set(const std::uint16_t* d, int w) {
-  int x = 0;
-  for (std::uint64_t v = 0; x + 4 <= w; x += 4) {
-    std::memcpy(&v, d + x, sizeof v);
-    if (v != 0) break;
-  }
-  for (; x < w; ++x)
-    if (d[x] != 0) return x;
-  return w;
-}
-int last_set(const std::uint16_t* d, int lo, int w) {
-  int x = w - 1;
-  for (std::uint64_t v = 0; x - 3 >= lo; x -= 4) {
-    std::memcpy(&v, d + x - 3, sizeof v);
-    if (v != 0) break;
-  }
-  for (; x >= lo; --x)
-    if (d[x] != 0) return x;
-  return -1;
-}
 }  // namespace
 
 StereoGeometry StereoGeometry::make(double baseline_mm, double focal_px, double cx_px, double cy_px) {
@@ -128,7 +107,9 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
   // within each row's extent [row_lo, row_hi] of disparities; outside it they are 0.
   for (int y = 0; y < h; ++y) {
     const std::uint16_t* d = disp.row(y);
-    const int lo = first_set(d, w), hi = last_set(d, lo, w);
+    int lo = 0, hi = w - 1;  // the row's extent of disparities (w, -1 when none)
+    nonzero_extent(d, lo, hi);
+    if (lo > hi) lo = w, hi = -1;
     s.row_lo[y] = static_cast<std::int16_t>(lo);
     s.row_hi[y] = static_cast<std::int16_t>(hi);
     const std::uint16_t* dn = y > 0 && s.row_hi[y - 1] >= s.row_lo[y - 1] ? disp.row(y - 1) : nullptr;

@@ -51,11 +51,20 @@ inline bool zero_u16x4(const std::uint16_t* p) {
   return four == 0;
 }
 
+// Are the sixteen 16-bit values at p all zero? (Four 64-bit loads.)
+inline bool zero_u16x16(const std::uint16_t* p) {
+  std::uint64_t v[4];
+  std::memcpy(v, p, sizeof v);
+  return (v[0] | v[1] | v[2] | v[3]) == 0;
+}
+
 // Narrows [lo, hi] to the first and last non-zero value of a 16-bit row (e.g. a disparity row,
-// mostly empty), four values at a time from both ends. lo > hi afterwards when there is none.
+// mostly empty), sixteen, then four values at a time from both ends. lo > hi afterwards when there is none.
 inline void nonzero_extent(const std::uint16_t* row, int& lo, int& hi) {
+  while (lo + 15 <= hi && zero_u16x16(row + lo)) lo += 16;
   while (lo + 3 <= hi && zero_u16x4(row + lo)) lo += 4;
   while (lo <= hi && row[lo] == 0) ++lo;
+  while (hi - 15 >= lo && zero_u16x16(row + hi - 15)) hi -= 16;
   while (hi - 3 >= lo && zero_u16x4(row + hi - 3)) hi -= 4;
   while (hi >= lo && row[hi] == 0) --hi;
 }
