@@ -1,10 +1,15 @@
 // firmware/src/labeling.cpp — disparity-aware connected components (union-find over a fixed table) and 3D measurement.
+#pragma GCC optimize("O3")
+// 16-lane vectors live only inside always-inlined helpers and the HC_VEC kernel (no vector crosses a call).
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include "firmware/labeling.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+
+#include "firmware/front_vec.hpp"
 
 namespace hc::fw {
 
@@ -14,6 +19,55 @@ constexpr std::int64_t div_round(std::int64_t n, std::int64_t d) {  // d > 0
 }
 std::int32_t clamp32(std::int64_t v) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(v, -2000000000, 2000000000));
+}
+
+// Which of a pixel's already-visited neighbours it joins (bit 0 W, 1 NW, 2 N, 3 NE): both have a
+// disparity and they differ by at most `step`. Row d's extent is [lo, hi]; dn is the row above
+// (nullptr: none). Without a full label table a pixel is labelled exactly when it has a disparity,
+// so these are the tests of the per-pixel scan, done branch-free for the row (vectorised).
+inline unsigned flags_at(const std::uint16_t* d, const std::uint16_t* dn, int x, int lo, int w, int step) {
+  const int v = d[x];
+  if (v == 0) return 0;
+  const auto joins = [v, step](int n) { return n != 0 && std::abs(v - n) <= step; };
+  unsigned f = x > lo && joins(d[x - 1]) ? 1u : 0u;
+  if (dn) {
+    if (x > 0 && joins(dn[x - 1])) f |= 2u;
+    if (joins(dn[x])) f |= 4u;
+    if (x + 1 < w && joins(dn[x + 1])) f |= 8u;
+  }
+  return f;
+}
+// The same for x in [a, b] with lo < a, 1 <= a and b <= w - 2 (every neighbour inside the rows),
+// sixteen pixels per step in 16-bit lanes: |v - n| as max - min is exact in 16 bits.
+typedef std::uint16_t VecU16 __attribute__((vector_size(32)));
+typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
+inline __attribute__((always_inline)) VecU16 joins16(VecU16 v, VecU16 n, VecU16 st) {
+  const VecU16 zero = VecU16{};
+  const VecU16 diff = (v > n ? v : n) - (v < n ? v : n);
+  return reinterpret_cast<VecU16>((n != zero) & (diff <= st));
+}
+HC_VEC void flags_inner(const std::uint16_t* __restrict d, const std::uint16_t* __restrict dn,
+                        std::uint8_t* __restrict f, int a, int b, int lo, int w, int step) {
+  const std::uint16_t step16 = static_cast<std::uint16_t>(std::min(step, 0xFFFF));
+  const VecU16 st = VecU16{} + step16, zero = VecU16{};
+  const VecU16 one = zero + std::uint16_t{1}, two = zero + std::uint16_t{2}, four = zero + std::uint16_t{4},
+               eight = zero + std::uint16_t{8};
+  int x = a;
+  for (; x + 15 <= b; x += 16) {
+    VecU16 v, w0, n0 = zero, n1 = zero, n2 = zero;
+    std::memcpy(&v, d + x, sizeof v);
+    std::memcpy(&w0, d + x - 1, sizeof w0);
+    if (dn) {
+      std::memcpy(&n0, dn + x - 1, sizeof n0);
+      std::memcpy(&n1, dn + x, sizeof n1);
+      std::memcpy(&n2, dn + x + 1, sizeof n2);
+    }
+    const VecU16 m = (joins16(v, w0, st) & one) | (joins16(v, n0, st) & two) | (joins16(v, n1, st) & four) |
+                     (joins16(v, n2, st) & eight);
+    const VecU8 m8 = __builtin_convertvector(reinterpret_cast<VecU16>(v != zero) & m, VecU8);
+    std::memcpy(f + x, &m8, sizeof m8);
+  }
+  for (; x <= b; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step));
 }
 }  // namespace
 
@@ -59,6 +113,7 @@ struct Labeler::Storage {
   std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
   std::int32_t root_of_region[hc::cap::kMaxRegions];
   std::int16_t row_lo[hc::cap::kMaxHeight], row_hi[hc::cap::kMaxHeight];  // x extent of each row's disparities
+  std::uint8_t flags[hc::cap::kMaxWidth];                 // one row's neighbour flags (flags_at)
 };
 
 Labeler::Labeler() = default;
@@ -116,6 +171,47 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
     const int nlo = dn ? s.row_lo[y - 1] : 0, nhi = dn ? s.row_hi[y - 1] : -1;
     std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
     const std::int32_t* labn = lab - w;
+    if (hi < lo) continue;
+    // Fast path: while no pixel can find the label table full (this row cannot fill it and none has
+    // so far), the neighbour tests come from the branch-free flags; the joins are made in the same
+    // order as below, so labels, table and regions are the same.
+    if (overflow_px_ == 0 && n_labels_ + (hi - lo + 1) <= kMaxProvisionalLabels) {
+      std::uint8_t* f = s.flags;
+      const int a = std::max(lo + 1, 1), b = std::min(hi, w - 2);
+      for (int x = lo; x <= hi && x < a; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step));
+      if (a <= b) flags_inner(d, dn, f, a, b, lo, w, step);
+      for (int x = std::max(a, b + 1); x <= hi; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step));
+      for (int x = lo; x <= hi; ++x) {
+        if (d[x] == 0) {
+          lab[x] = 0;
+          for (std::uint64_t v = 0; x + 4 <= hi; x += 4) {  // four pixels without disparity at a time
+            std::memcpy(&v, d + x + 1, sizeof v);
+            if (v != 0) break;
+            lab[x + 1] = lab[x + 2] = lab[x + 3] = lab[x + 4] = 0;
+          }
+          continue;
+        }
+        const unsigned fx = f[x];
+        std::int32_t l = 0;
+        if (fx != 0) {
+          if (fx & 1u) l = lab[x - 1];
+          const auto up = [&](std::int32_t nl) {
+            if (nl != l) l = l == 0 ? nl : join(l, nl);  // nl == l: already joined
+          };
+          if (fx & 2u) up(labn[x - 1]);
+          if (fx & 4u) up(labn[x]);
+          if (fx & 8u) up(labn[x + 1]);
+        }
+        if (l == 0) {
+          l = ++n_labels_;
+          s.parent[l] = l;
+          s.count[l] = 0;
+        }
+        lab[x] = l;
+        ++s.count[l];
+      }
+      continue;
+    }
     for (int x = lo; x <= hi; ++x) {
       const int dv = d[x];
       if (dv == 0) {
