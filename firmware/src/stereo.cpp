@@ -145,16 +145,18 @@ void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, std::uin
   const int done = ix1 >= ix0 ? census_span(r0, r1, r2, r3, c, ix0, ix1 - ix0 + 1, out) : 0;
   for (int x = ix0 + done; x <= ix1; ++x)
     out[x] = static_cast<std::uint16_t>(row4(r0, x, 0) | row4(r1, x, 4) | row4(r2, x, 8) | row4(r3, x, 12));
-  // Border columns (clamped neighbours).
-  for (int x = x0; x <= x1; ++x) {
-    if (x >= ix0 && x <= ix1) continue;
+  // Border columns (clamped neighbours): those of [x0, x1] left of ix0 and right of ix1.
+  const auto border = [&](int x) {
     std::uint16_t v = 0;
     int b = 0;
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j, ++b)
         v = static_cast<std::uint16_t>(v | (static_cast<std::uint16_t>(rows[i][std::clamp(x + kOff[j], 0, w - 1)] < c[x]) << b));
     out[x] = v;
-  }
+  };
+  const int left_end = std::min(x1, ix0 - 1);
+  for (int x = x0; x <= left_end; ++x) border(x);
+  for (int x = std::max({x0, ix1 + 1, left_end + 1}); x <= x1; ++x) border(x);
 }
 
 // Bits [a, b] of a column mask.
