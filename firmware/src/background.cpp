@@ -113,7 +113,7 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
       std::memcpy(&b0, bg + i, sizeof b0);
       std::memcpy(&s0, sp + i, sizeof s0);
       const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
-      const VecU16 ad = a >= b0 ? a - b0 : b0 - a;
+      const VecU16 ad = (a > b0 ? a : b0) - (a < b0 ? a : b0);  // |I - B| as max - min
       VecU16 thr = s0 > sp_max ? all : s0 * kv;
       thr = thr > thr_min ? thr : thr_min;
       const VecU8 e = __builtin_convertvector(reinterpret_cast<VecU16>(ad > thr) & one, VecU8);
@@ -152,15 +152,18 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
     const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
     // fs is 0 or 0xFF (the mask's labels): sign extension makes the lane mask.
     const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(reinterpret_cast<VecS8>(fs8), VecS16));
-    const VecU16 up = reinterpret_cast<VecU16>(a >= b0);
-    const VecU16 d = up ? a - b0 : b0 - a;  // |I - B|, >= 1 where !up
+    const VecU16 lo = a < b0 ? a : b0;
+    const VecU16 up = reinterpret_cast<VecU16>(lo == b0);  // I >= B
+    const VecU16 d = (a > b0 ? a : b0) - lo;                 // |I - B|, >= 1 where !up
     const VecU16 m = d + ~up;  // up is all ones where I >= B: m = d there, d - 1 elsewhere
     const VecU16 step = fg ? round_shift(d, m, sf) : round_shift(d, m, sb);
     const VecU16 b = up ? b0 + step : b0 - step;
     b8 = __builtin_convertvector((b + 128) >> 8, VecU8);
-    // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude.
-    const VecU16 grow = reinterpret_cast<VecU16>(d >= s0);
-    const VecU16 s_new = grow ? s0 + ((d - s0) >> sb) : s0 - ((((s0 - d) - 1) >> sb) + 1);
+    // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude:
+    // s - (((s - d - 1) >> sb) + 1) = s + ~((~(d - s)) >> sb), i.e. both cases are
+    // s + ((((d - s) ^ n) >> sb) ^ n) with n all ones where d < s.
+    const VecU16 shrink = reinterpret_cast<VecU16>(d < s0);
+    const VecU16 s_new = s0 + ((((d - s0) ^ shrink) >> sb) ^ shrink);
     const VecU16 s1 = fg ? s0 : s_new;
     std::memcpy(bg + i, &b, sizeof b);
     std::memcpy(sp + i, &s1, sizeof s1);
