@@ -1,12 +1,14 @@
 // firmware/src/shadow.cpp — Eq. (1) cast-shadow test in integer arithmetic (see shadow.hpp, docs/vision.md).
 #pragma GCC optimize("O3")
 #include <algorithm>
+#include <bit>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <new>
 
 #include "firmware/capacity.hpp"
+#include "firmware/front_vec.hpp"
 #include "firmware/mask_scan.hpp"
 #include "firmware/shadow.hpp"
 
@@ -31,9 +33,16 @@ void for_each_foreground(const std::uint8_t* lab, int lo, int hi, F&& f) {
     if (lab[x] == kLabelForeground) f(x);
 }
 
-// th[x] = kThetaInf where the label is not foreground (branch-free: vectorises).
-void theta_inf_outside(const std::uint8_t* __restrict lab, std::uint16_t* __restrict th, int n) {
-  for (int x = 0; x < n; ++x) th[x] = lab[x] == kLabelForeground ? th[x] : kThetaInf;
+// The pixels Eq. (1) evaluates: foreground with a luminance ratio in [min_r, max_r) (cand[x] = 1);
+// th[x] = kThetaInf everywhere else (not foreground, or outside the cone). Branch-free: vectorises.
+HC_VEC void theta_inf_outside(const std::uint8_t* __restrict lab, const std::uint16_t* __restrict rat,
+                              std::uint16_t* __restrict th, std::uint8_t* __restrict cand, int n, int min_r, int max_r) {
+  for (int x = 0; x < n; ++x) {
+    const int r = rat[x];
+    const bool c = (lab[x] == kLabelForeground) & (r >= min_r) & (r < max_r);
+    th[x] = c ? th[x] : kThetaInf;
+    cand[x] = c;
+  }
 }
 }  // namespace
 
@@ -46,6 +55,7 @@ struct ShadowDetector::State {
   std::unique_ptr<std::uint16_t[]> theta_q8;       // w x h, previous theta, kThetaInf = infinity
   std::unique_ptr<std::int16_t[]> fg_lo, fg_hi;    // h: x extent of the row's foreground this frame
   std::unique_ptr<bool[]> theta_all_inf;           // h: the row's theta is infinite everywhere
+  std::unique_ptr<std::uint8_t[]> cand;            // w + 8: one row's Eq. (1) pixels (theta_inf_outside)
 };
 
 ShadowDetector::ShadowDetector() = default;
@@ -67,7 +77,8 @@ bool ShadowDetector::init(int width, int height, int channels, const ShadowParam
   s->fg_lo.reset(new (std::nothrow) std::int16_t[height]);
   s->fg_hi.reset(new (std::nothrow) std::int16_t[height]);
   s->theta_all_inf.reset(new (std::nothrow) bool[height]);
-  if (!s->ratio_q8 || !s->theta_q8 || !s->fg_lo || !s->fg_hi || !s->theta_all_inf) return false;
+  s->cand.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) + 8]());
+  if (!s->ratio_q8 || !s->theta_q8 || !s->fg_lo || !s->fg_hi || !s->theta_all_inf || !s->cand) return false;
   std::fill(s->theta_q8.get(), s->theta_q8.get() + n, kThetaInf);
   std::fill(s->theta_all_inf.get(), s->theta_all_inf.get() + height, true);
   for (int i = 1; i <= kMaxSum; ++i) s->recip_q16[i] = 65536u / static_cast<std::uint32_t>(i);
@@ -134,14 +145,12 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
     s.theta_all_inf[y] = false;
     std::fill(th, th + lo, kThetaInf);
     std::fill(th + hi + 1, th + w, kThetaInf);
-    theta_inf_outside(lab + lo, th + lo, hi - lo + 1);
+    std::uint8_t* cand = s.cand.get();
+    theta_inf_outside(lab + lo, rat + lo, th + lo, cand + lo, hi - lo + 1, s.min_ratio_q8, p.max_ratio_q8);
+    std::memset(cand + hi + 1, 0, 8);
     const bool inner_row = y > 0 && y < h - 1;
-    for_each_foreground(lab, lo, hi, [&](int x) {
+    const auto eq1 = [&](int x) {
       const int r = rat[x];
-      if (r < s.min_ratio_q8 || r >= p.max_ratio_q8) {
-        th[x] = kThetaInf;
-        return;
-      }
       // Psi: ratio constancy among foreground neighbours.
       int sum = 0, n = 0;
       if (inner_row && x > 0 && x < w - 1) {
@@ -200,7 +209,12 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
       theta = std::min(theta, 0xFFFE);
       th[x] = static_cast<std::uint16_t>(theta);
       if (theta < p.threshold_q8) lab[x] = kLabelShadow;
-    });
+    };
+    for (int xw = lo; xw <= hi; xw += 8) {  // eight flags per word (zero beyond hi)
+      std::uint64_t word;
+      std::memcpy(&word, cand + xw, sizeof word);
+      for (; word != 0; word &= word - 1) eq1(xw + (std::countr_zero(word) >> 3));
+    }
   };
   ratio_row(0);
   for (int y = 0; y < h; ++y) {
