@@ -142,7 +142,14 @@ void census_row(ImageView<const std::uint8_t> g, int y, int x0, int x1, std::uin
                                        (rr[x + 3] < c[x]) << 3)
                                       << shift);
   };
-  const int done = ix1 >= ix0 ? census_span(r0, r1, r2, r3, c, ix0, ix1 - ix0 + 1, out) : 0;
+  int done = ix1 >= ix0 ? census_span(r0, r1, r2, r3, c, ix0, ix1 - ix0 + 1, out) : 0;
+  // The rest as one more block of 32 ending at ix1 when that block lies inside the image's interior:
+  // it recomputes (identical) census values left of ix0 + done, possibly left of x0 too, which only
+  // writes correct census values to columns nobody asked for.
+  if (ix0 + done <= ix1 && ix1 - 31 >= kCensusRadius) {
+    census_span(r0, r1, r2, r3, c, ix1 - 31, 32, out);
+    done = ix1 - ix0 + 1;
+  }
   for (int x = ix0 + done; x <= ix1; ++x)
     out[x] = static_cast<std::uint16_t>(row4(r0, x, 0) | row4(r1, x, 4) | row4(r2, x, 8) | row4(r3, x, 12));
   // Border columns (clamped neighbours): those of [x0, x1] left of ix0 and right of ix1.
