@@ -31,6 +31,7 @@ struct BackgroundModel::State {
   std::unique_ptr<std::uint16_t[]> bg_q8, sp_q8;
   std::unique_ptr<std::uint8_t[]> bg8;  // background() image, rows packed
   std::unique_ptr<std::uint8_t[]> exceed, pixel_fg;  // one row of samples: scratch for apply()
+  bool v4 = false;          // the CPU runs the 512-bit (HC_V4) kernels
 };
 
 BackgroundModel::BackgroundModel() = default;
@@ -59,6 +60,7 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
   s->h = height;
   s->c = channels;
   s->p = p;
+  s->v4 = hc_cpu_has_v4();
   s_ = std::move(s);
   return true;
 }
@@ -66,11 +68,14 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
 namespace {
 
 constexpr int kMinLearnStep_q8 = 32;  // 1/8 grey level
-typedef std::uint16_t VecU16 __attribute__((vector_size(32)));  // 16 samples (GCC/Clang vector extension)
-typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
-typedef std::int8_t VecS8 __attribute__((vector_size(16)));
-typedef std::int16_t VecS16 __attribute__((vector_size(32)));
-constexpr int kVecSamples = 16;
+// N samples per vector step: 16 (256-bit vectors; AVX2, SSE2 pairs, NEON quads) or 32 (HC_V4).
+template <int N>
+struct Lanes {
+  typedef std::uint16_t U16 __attribute__((vector_size(2 * N)));  // GCC/Clang vector extension
+  typedef std::uint8_t U8 __attribute__((vector_size(N)));
+  typedef std::int8_t S8 __attribute__((vector_size(N)));
+  typedef std::int16_t S16 __attribute__((vector_size(2 * N)));
+};
 
 // One row while learning: running median (clamped step), spread from clipped deviations.
 HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
@@ -96,7 +101,8 @@ HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restri
 // Pass A: per sample, outside the adaptive threshold? With a whole k (k_q4 a multiple of 16, the
 // default 3.0) the threshold k * spread is a 16-bit product saturated at 0xFFFF (which no |I - B| <=
 // 0xFF00 exceeds, like the exact product), so sixteen samples go per step in 16-bit lanes.
-HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
+template <int N>
+inline __attribute__((always_inline)) void exceed_impl(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
                        const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
   int i = 0;
   if (k_q4 % 16 == 0) {
@@ -104,9 +110,11 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
     const std::uint16_t k16 = static_cast<std::uint16_t>(k), thr16 = static_cast<std::uint16_t>(min_thr_q8);
     const std::uint16_t sp_max16 = static_cast<std::uint16_t>(k == 0 ? 0xFFFF : 0xFFFF / k);  // above: k * sp > 0xFFFF
     const std::uint16_t all16 = 0xFFFF, one16 = 1;
+    typedef typename Lanes<N>::U16 VecU16;
+    typedef typename Lanes<N>::U8 VecU8;
     const VecU16 kv = VecU16{} + k16, thr_min = VecU16{} + thr16, sp_max = VecU16{} + sp_max16;
     const VecU16 all = VecU16{} + all16, one = VecU16{} + one16;
-    for (; i + kVecSamples <= n; i += kVecSamples) {
+    for (; i + N <= n; i += N) {
       VecU8 in8;
       VecU16 b0, s0;
       std::memcpy(&in8, in + i, sizeof in8);
@@ -126,23 +134,39 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
     f[i] = ad > thr ? 1 : 0;
   }
 }
+HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
+                       const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
+  exceed_impl<16>(in, bg, sp, f, n, min_thr_q8, k_q4);
+}
+#if HC_HAVE_V4
+HC_V4 void exceed_row_v4(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
+                         const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
+  exceed_impl<32>(in, bg, sp, f, n, min_thr_q8, k_q4);
+}
+#endif
 
 
 // Rounded shifts of a magnitude D >= 0 in 16 bits, no overflow (the 32-bit forms below add first):
 // up(D) = (D + 2^(s-1)) >> s, down(D) = -((-D + 2^(s-1)) >> s) = (D + 2^(s-1) - 1) >> s (D >= 1).
 // Both are ((m >> (s - 1)) + 1) >> 1 with m = D (up) or D - 1 (down), so one m serves both shifts.
-inline __attribute__((always_inline)) VecU16 round_shift(VecU16 d, VecU16 m, int s) {
-  return s == 0 ? d : static_cast<VecU16>(((m >> (s - 1)) + 1) >> 1);
+template <typename V>
+inline __attribute__((always_inline)) V round_shift(V d, V m, int s) {
+  return s == 0 ? d : static_cast<V>(((m >> (s - 1)) + 1) >> 1);
 }
 
 // Pass C: per sample update; fs[i] is 0xFF where the sample's pixel is foreground, else 0. Sixteen samples
 // per step in 16-bit lanes: |I - B| and the steps are computed as magnitudes with a sign (the
 // background never leaves [0, 0xFF00]: each step is at most the distance to I, so no clamp), the
 // tail with the same formula in int.
-HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+template <int N>
+inline __attribute__((always_inline)) void update_impl(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
                        std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  typedef typename Lanes<N>::U16 VecU16;
+  typedef typename Lanes<N>::U8 VecU8;
+  typedef typename Lanes<N>::S8 VecS8;
+  typedef typename Lanes<N>::S16 VecS16;
   int i = 0;
-  for (; i + kVecSamples <= n; i += kVecSamples) {
+  for (; i + N <= n; i += N) {
     VecU8 in8, fs8, b8;
     VecU16 b0, s0;
     std::memcpy(&in8, in + i, sizeof in8);
@@ -181,6 +205,16 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
     sp[i] = static_cast<std::uint16_t>(fs[i] ? s : s + ((ad - s) >> sb));
   }
 }
+HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+                       std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  update_impl<16>(in, bg, sp, bg8, fs, n, sb, sf);
+}
+#if HC_HAVE_V4
+HC_V4 void update_row_v4(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+                         std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  update_impl<32>(in, bg, sp, bg8, fs, n, sb, sf);
+}
+#endif
 
 // Pass B: a pixel is foreground when any channel is (mask 255); returns the row's foreground pixels.
 // With three channels the loads are a stride-3 group: still vectorised (shuffles), no branches.
@@ -236,13 +270,19 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     if (++s.frames_learned >= p.learn_frames) s.learning = false;
     return;
   }
+  // The 512-bit kernels where the CPU has them (same output: integer lanes).
+  auto* exceed = exceed_row;
+  auto* update = update_row;
+#if HC_HAVE_V4
+  if (s.v4) exceed = exceed_row_v4, update = update_row_v4;
+#endif
   std::uint32_t count = 0;
   std::uint8_t* f = s.exceed.get();
   std::uint8_t* fs = s.pixel_fg.get();
   for (int y = 0; y < s.h; ++y) {
     const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
     const std::uint8_t* in = frame.row(y);
-    exceed_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
+    exceed(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
     std::uint8_t* mask = fg_mask.row(y);
     if (s.c == 3) {
       count += static_cast<std::uint32_t>(combine_row3(f, mask, s.w));
@@ -250,8 +290,8 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     } else {
       count += static_cast<std::uint32_t>(combine_row1(f, mask, s.w));
     }
-    update_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
-               p.rate_shift_bg, p.rate_shift_fg);
+    update(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
+           p.rate_shift_bg, p.rate_shift_fg);
   }
   s.fg_px = count;
   // A global change (gain step, lights switched): most pixels foreground at once for a few frames.
