@@ -1,7 +1,9 @@
 // tests/unit/tracking/labeling_test.cpp — disparity-aware labeling, its full-table behaviour, and Eqs. (2)-(3).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -211,6 +213,86 @@ TEST(TrackMeasure, SmallPeopleAreCandidatesShadowStripsAreNot) {
   old.min_height_mm = 900, old.min_width_mm = 250;
   Region again[] = {child};
   EXPECT_EQ(measure_regions(g, old, again, 1, m, 4, nullptr), 0);
+}
+
+// The labeler against a plain flood fill (8-neighbours join when both have a disparity within
+// disparity_step_q4 of each other; regions in the order of their first pixel) on speckled images of
+// odd sizes: the row-flag scan (labeling.cpp) must give the same regions as the definition.
+TEST(TrackLabeling, SpeckledImagesMatchFloodFill) {
+  std::uint32_t rng = 12345;
+  const auto next = [&rng]() {
+    rng = rng * 1664525u + 1013904223u;
+    return rng >> 8;
+  };
+  const int sizes[][2] = {{37, 23}, {70, 41}, {16, 5}, {1, 9}, {9, 1}};
+  for (const auto& sz : sizes)
+    for (int density = 30; density <= 90; density += 30)
+      for (int spread = 0; spread <= 40; spread += 20) {
+        const int w = sz[0], h = sz[1];
+        Disp d(w, h);
+        for (auto& v : d.px)
+          v = static_cast<std::uint16_t>(static_cast<int>(next() % 100) < density ? 100 + static_cast<int>(next() % (spread + 1)) : 0);
+        LabelParams p;
+        p.min_fragment_px = 2;
+        auto lab = std::make_unique<Labeler>();
+        ASSERT_TRUE(lab->init(w, h, p));
+        Region r[hc::cap::kMaxRegions];
+        const int n = lab->label(d.view(), r, hc::cap::kMaxRegions);
+        // Reference.
+        std::vector<int> comp(d.px.size(), -1);
+        std::vector<Region> ref;
+        std::vector<std::int64_t> su, sv, sd;
+        for (int y0 = 0; y0 < h; ++y0)
+          for (int x0 = 0; x0 < w; ++x0) {
+            const std::size_t i0 = static_cast<std::size_t>(y0) * w + x0;
+            if (d.px[i0] == 0 || comp[i0] >= 0) continue;
+            const int c = static_cast<int>(su.size());
+            std::vector<std::size_t> stack{i0};
+            comp[i0] = c;
+            Region g;
+            g.min_u = static_cast<std::int16_t>(w), g.min_v = static_cast<std::int16_t>(h), g.max_u = g.max_v = -1;
+            std::int64_t a = 0, b = 0, e = 0;
+            while (!stack.empty()) {
+              const std::size_t i = stack.back();
+              stack.pop_back();
+              const int x = static_cast<int>(i % w), y = static_cast<int>(i / w);
+              ++g.n_px, a += x, b += y, e += d.px[i];
+              g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x));
+              g.max_u = std::max<std::int16_t>(g.max_u, static_cast<std::int16_t>(x));
+              g.min_v = std::min<std::int16_t>(g.min_v, static_cast<std::int16_t>(y));
+              g.max_v = std::max<std::int16_t>(g.max_v, static_cast<std::int16_t>(y));
+              for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                  const int xx = x + dx, yy = y + dy;
+                  if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+                  const std::size_t j = static_cast<std::size_t>(yy) * w + xx;
+                  if (d.px[j] == 0 || comp[j] >= 0 || std::abs(d.px[j] - d.px[i]) > p.disparity_step_q4) continue;
+                  comp[j] = c;
+                  stack.push_back(j);
+                }
+            }
+            ref.push_back(g);
+            su.push_back(a), sv.push_back(b), sd.push_back(e);
+          }
+        std::vector<int> keep;
+        for (int c = 0; c < static_cast<int>(ref.size()); ++c)
+          if (ref[c].n_px >= p.min_fragment_px) keep.push_back(c);
+        ASSERT_LE(static_cast<int>(keep.size()), hc::cap::kMaxRegions);
+        ASSERT_EQ(n, static_cast<int>(keep.size())) << w << "x" << h << " density " << density << " spread " << spread;
+        for (int k = 0; k < n; ++k) {
+          const Region& g = ref[keep[k]];
+          const std::int64_t np = g.n_px;
+          EXPECT_EQ(r[k].n_px, g.n_px);
+          EXPECT_EQ(r[k].min_u, g.min_u);
+          EXPECT_EQ(r[k].max_u, g.max_u);
+          EXPECT_EQ(r[k].min_v, g.min_v);
+          EXPECT_EQ(r[k].max_v, g.max_v);
+          EXPECT_EQ(r[k].cog_u_q4, (su[keep[k]] * 16 + np / 2) / np);
+          EXPECT_EQ(r[k].cog_v_q4, (sv[keep[k]] * 16 + np / 2) / np);
+          EXPECT_EQ(r[k].disparity_q8, (sd[keep[k]] * 16 + np / 2) / np);
+        }
+        EXPECT_EQ(lab->overflow_px(), 0u);
+      }
 }
 
 // Holes in the disparity split a person into head, torso and legs at nearly the same depth: one
