@@ -31,6 +31,7 @@ struct BackgroundModel::State {
   std::unique_ptr<std::uint16_t[]> bg_q8, sp_q8;
   std::unique_ptr<std::uint8_t[]> bg8;  // background() image, rows packed
   std::unique_ptr<std::uint8_t[]> exceed, pixel_fg;  // one row of samples: scratch for apply()
+  bool v4 = false;          // the CPU runs the 512-bit (HC_V4) kernels
 };
 
 BackgroundModel::BackgroundModel() = default;
@@ -59,6 +60,7 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
   s->h = height;
   s->c = channels;
   s->p = p;
+  s->v4 = hc_cpu_has_v4();
   s_ = std::move(s);
   return true;
 }
@@ -66,9 +68,14 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
 namespace {
 
 constexpr int kMinLearnStep_q8 = 32;  // 1/8 grey level
-typedef std::uint16_t VecU16 __attribute__((vector_size(32)));  // 16 samples (GCC/Clang vector extension)
-typedef std::uint8_t VecU8 __attribute__((vector_size(16)));
-constexpr int kVecSamples = 16;
+// N samples per vector step: 16 (256-bit vectors; AVX2, SSE2 pairs, NEON quads) or 32 (HC_V4).
+template <int N>
+struct Lanes {
+  typedef std::uint16_t U16 __attribute__((vector_size(2 * N)));  // GCC/Clang vector extension
+  typedef std::uint8_t U8 __attribute__((vector_size(N)));
+  typedef std::int8_t S8 __attribute__((vector_size(N)));
+  typedef std::int16_t S16 __attribute__((vector_size(2 * N)));
+};
 
 // One row while learning: running median (clamped step), spread from clipped deviations.
 HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
@@ -94,7 +101,8 @@ HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restri
 // Pass A: per sample, outside the adaptive threshold? With a whole k (k_q4 a multiple of 16, the
 // default 3.0) the threshold k * spread is a 16-bit product saturated at 0xFFFF (which no |I - B| <=
 // 0xFF00 exceeds, like the exact product), so sixteen samples go per step in 16-bit lanes.
-HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
+template <int N>
+inline __attribute__((always_inline)) void exceed_impl(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
                        const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
   int i = 0;
   if (k_q4 % 16 == 0) {
@@ -102,16 +110,18 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
     const std::uint16_t k16 = static_cast<std::uint16_t>(k), thr16 = static_cast<std::uint16_t>(min_thr_q8);
     const std::uint16_t sp_max16 = static_cast<std::uint16_t>(k == 0 ? 0xFFFF : 0xFFFF / k);  // above: k * sp > 0xFFFF
     const std::uint16_t all16 = 0xFFFF, one16 = 1;
+    typedef typename Lanes<N>::U16 VecU16;
+    typedef typename Lanes<N>::U8 VecU8;
     const VecU16 kv = VecU16{} + k16, thr_min = VecU16{} + thr16, sp_max = VecU16{} + sp_max16;
     const VecU16 all = VecU16{} + all16, one = VecU16{} + one16;
-    for (; i + kVecSamples <= n; i += kVecSamples) {
+    for (; i + N <= n; i += N) {
       VecU8 in8;
       VecU16 b0, s0;
       std::memcpy(&in8, in + i, sizeof in8);
       std::memcpy(&b0, bg + i, sizeof b0);
       std::memcpy(&s0, sp + i, sizeof s0);
       const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
-      const VecU16 ad = a >= b0 ? a - b0 : b0 - a;
+      const VecU16 ad = (a > b0 ? a : b0) - (a < b0 ? a : b0);  // |I - B| as max - min
       VecU16 thr = s0 > sp_max ? all : s0 * kv;
       thr = thr > thr_min ? thr : thr_min;
       const VecU8 e = __builtin_convertvector(reinterpret_cast<VecU16>(ad > thr) & one, VecU8);
@@ -124,25 +134,39 @@ HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* _
     f[i] = ad > thr ? 1 : 0;
   }
 }
+HC_VEC void exceed_row(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
+                       const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
+  exceed_impl<16>(in, bg, sp, f, n, min_thr_q8, k_q4);
+}
+#if HC_HAVE_V4
+HC_V4 void exceed_row_v4(const std::uint8_t* __restrict in, const std::uint16_t* __restrict bg,
+                         const std::uint16_t* __restrict sp, std::uint8_t* __restrict f, int n, int min_thr_q8, int k_q4) {
+  exceed_impl<32>(in, bg, sp, f, n, min_thr_q8, k_q4);
+}
+#endif
 
 
 // Rounded shifts of a magnitude D >= 0 in 16 bits, no overflow (the 32-bit forms below add first):
 // up(D) = (D + 2^(s-1)) >> s, down(D) = -((-D + 2^(s-1)) >> s) = (D + 2^(s-1) - 1) >> s (D >= 1).
-inline __attribute__((always_inline)) VecU16 round_up_shift(VecU16 d, int s) {
-  return s == 0 ? d : static_cast<VecU16>(((d >> (s - 1)) + 1) >> 1);
-}
-inline __attribute__((always_inline)) VecU16 round_down_shift(VecU16 d, int s) {
-  return s == 0 ? d : static_cast<VecU16>((((d - 1) >> (s - 1)) + 1) >> 1);
+// Both are ((m >> (s - 1)) + 1) >> 1 with m = D (up) or D - 1 (down), so one m serves both shifts.
+template <typename V>
+inline __attribute__((always_inline)) V round_shift(V d, V m, int s) {
+  return s == 0 ? d : static_cast<V>(((m >> (s - 1)) + 1) >> 1);
 }
 
-// Pass C: per sample update; fs[i] != 0 where the sample's pixel is foreground. Sixteen samples
+// Pass C: per sample update; fs[i] is 0xFF where the sample's pixel is foreground, else 0. Sixteen samples
 // per step in 16-bit lanes: |I - B| and the steps are computed as magnitudes with a sign (the
 // background never leaves [0, 0xFF00]: each step is at most the distance to I, so no clamp), the
 // tail with the same formula in int.
-HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+template <int N>
+inline __attribute__((always_inline)) void update_impl(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
                        std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  typedef typename Lanes<N>::U16 VecU16;
+  typedef typename Lanes<N>::U8 VecU8;
+  typedef typename Lanes<N>::S8 VecS8;
+  typedef typename Lanes<N>::S16 VecS16;
   int i = 0;
-  for (; i + kVecSamples <= n; i += kVecSamples) {
+  for (; i + N <= n; i += N) {
     VecU8 in8, fs8, b8;
     VecU16 b0, s0;
     std::memcpy(&in8, in + i, sizeof in8);
@@ -150,17 +174,20 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
     std::memcpy(&b0, bg + i, sizeof b0);
     std::memcpy(&s0, sp + i, sizeof s0);
     const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
-    const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(fs8, VecU16) != 0);
-    const VecU16 up = reinterpret_cast<VecU16>(a >= b0);
-    const VecU16 d = up ? a - b0 : b0 - a;  // |I - B|, >= 1 where !up
-    const VecU16 step_b = up ? round_up_shift(d, sb) : round_down_shift(d, sb);
-    const VecU16 step_f = up ? round_up_shift(d, sf) : round_down_shift(d, sf);
-    const VecU16 step = fg ? step_f : step_b;
+    // fs is 0 or 0xFF (the mask's labels): sign extension makes the lane mask.
+    const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(reinterpret_cast<VecS8>(fs8), VecS16));
+    const VecU16 lo = a < b0 ? a : b0;
+    const VecU16 up = reinterpret_cast<VecU16>(lo == b0);  // I >= B
+    const VecU16 d = (a > b0 ? a : b0) - lo;                 // |I - B|, >= 1 where !up
+    const VecU16 m = d + ~up;  // up is all ones where I >= B: m = d there, d - 1 elsewhere
+    const VecU16 step = fg ? round_shift(d, m, sf) : round_shift(d, m, sb);
     const VecU16 b = up ? b0 + step : b0 - step;
     b8 = __builtin_convertvector((b + 128) >> 8, VecU8);
-    // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude.
-    const VecU16 grow = reinterpret_cast<VecU16>(d >= s0);
-    const VecU16 s_new = grow ? s0 + ((d - s0) >> sb) : s0 - ((((s0 - d) - 1) >> sb) + 1);
+    // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude:
+    // s - (((s - d - 1) >> sb) + 1) = s + ~((~(d - s)) >> sb), i.e. both cases are
+    // s + ((((d - s) ^ n) >> sb) ^ n) with n all ones where d < s.
+    const VecU16 shrink = reinterpret_cast<VecU16>(d < s0);
+    const VecU16 s_new = s0 + ((((d - s0) ^ shrink) >> sb) ^ shrink);
     const VecU16 s1 = fg ? s0 : s_new;
     std::memcpy(bg + i, &b, sizeof b);
     std::memcpy(sp + i, &s1, sizeof s1);
@@ -178,6 +205,16 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
     sp[i] = static_cast<std::uint16_t>(fs[i] ? s : s + ((ad - s) >> sb));
   }
 }
+HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+                       std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  update_impl<16>(in, bg, sp, bg8, fs, n, sb, sf);
+}
+#if HC_HAVE_V4
+HC_V4 void update_row_v4(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+                         std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
+  update_impl<32>(in, bg, sp, bg8, fs, n, sb, sf);
+}
+#endif
 
 // Pass B: a pixel is foreground when any channel is (mask 255); returns the row's foreground pixels.
 // With three channels the loads are a stride-3 group: still vectorised (shuffles), no branches.
@@ -198,7 +235,7 @@ HC_VEC int combine_row1(const std::uint8_t* __restrict f, std::uint8_t* __restri
   }
   return count;
 }
-// The pixel's class for each of its three samples (fs[i] != 0: foreground).
+// The pixel's class for each of its three samples (the mask's 0 / 0xFF).
 HC_VEC void expand_row3(const std::uint8_t* __restrict mask, std::uint8_t* __restrict fs, int w) {
   for (int x = 0; x < w; ++x) {
     fs[3 * x] = mask[x];
@@ -233,13 +270,19 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     if (++s.frames_learned >= p.learn_frames) s.learning = false;
     return;
   }
+  // The 512-bit kernels where the CPU has them (same output: integer lanes).
+  auto* exceed = exceed_row;
+  auto* update = update_row;
+#if HC_HAVE_V4
+  if (s.v4) exceed = exceed_row_v4, update = update_row_v4;
+#endif
   std::uint32_t count = 0;
   std::uint8_t* f = s.exceed.get();
   std::uint8_t* fs = s.pixel_fg.get();
   for (int y = 0; y < s.h; ++y) {
     const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
     const std::uint8_t* in = frame.row(y);
-    exceed_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
+    exceed(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
     std::uint8_t* mask = fg_mask.row(y);
     if (s.c == 3) {
       count += static_cast<std::uint32_t>(combine_row3(f, mask, s.w));
@@ -247,8 +290,8 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     } else {
       count += static_cast<std::uint32_t>(combine_row1(f, mask, s.w));
     }
-    update_row(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
-               p.rate_shift_bg, p.rate_shift_fg);
+    update(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
+           p.rate_shift_bg, p.rate_shift_fg);
   }
   s.fg_px = count;
   // A global change (gain step, lights switched): most pixels foreground at once for a few frames.
