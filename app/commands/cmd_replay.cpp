@@ -31,6 +31,9 @@ static const char kReplayHelp[] =
     "  --tracks OUT.csv  confirmed tracks per frame: frame,id,x_mm,y_mm,z_mm,u,v,d (d in px)\n"
     "  --counts OUT.json {\"frames\":N,\"lines\":[{\"name\",\"in\",\"out\"}],\"zones\":[{\"name\",\"occupancy_max\"}]}\n"
     "  --events OUT.csv  crossings: frame,id,line,direction (the format of truth/events.csv)\n"
+    "                    Counts and events are what the appliance publishes by the last frame: a\n"
+    "                    crossing made in the last ~2 s while the person was hidden may still be pending\n"
+    "  --settle          count those too, as if their tracks were lost for good (as headcount eval does)\n"
     "  --verbose         one line per frame on stderr: foreground, regions, candidates, tracks\n"
     "  --dump DIR        write DIR/disparity/NNNNNN.pgm (16-bit, disparity x 16) for every frame and\n"
     "                    DIR/background_disparity.pgm (the learned background's, last matched)\n"
@@ -137,7 +140,7 @@ void json_string(std::FILE* f, const char* s) {
 int cmd_replay(int argc, char** argv) {
   Args args(argc, argv, 1,
             {{"--config", true, false}, {"--set", true, true}, {"--tracks", true, false}, {"--counts", true, false},
-             {"--events", true, false}, {"--bench", false, false}, {"--board", true, false},
+             {"--events", true, false}, {"--settle", false, false}, {"--bench", false, false}, {"--board", true, false},
              {"--no-site", false, false}, {"--verbose", false, false}, {"--dump", true, false}});
   if (args.help()) {
     std::fputs(kReplayHelp, stdout);
@@ -179,6 +182,7 @@ int cmd_replay(int argc, char** argv) {
     return 1;
   }
   std::uint32_t last_frame = 0;
+  const bool settle = args.has("--settle");
   const long frames = run_replay(
       o,
       [&](std::uint32_t frame, const fw::PipelineOutput& out, const fw::Pipeline& pipe) {
@@ -237,6 +241,7 @@ int cmd_replay(int argc, char** argv) {
       },
       pcfg, err,
       [&](const fw::PipelineOutput& out, const fw::Pipeline& pipe) {  // crossings still pending at the end
+        if (!settle) return;
         for (int i = 0; i < out.n_events; ++i) {
           const fw::CrossingEvent& e = out.events[i];
           (e.direction == fw::Direction::in ? in_count : out_count)[e.line] += 1;

@@ -63,6 +63,10 @@ static const KeyDesc kTrackingKeys[] = {
      "measurement noise of a region's mean disparity, px"},
     {"vision.track.init_speed_sigma_mm_s", KeyType::integer, "1500", 10, 20000, nullptr,
      "velocity uncertainty of a newly seen person, mm/s"},
+    {"vision.track.reid_frames", KeyType::integer, "30", 0, 10000, nullptr,
+     "a track given up (death_misses) keeps its id this long: a new track confirmed where it would be by now takes that id, frames (0 = off)"},
+    {"vision.track.reid_mm", KeyType::integer, "700", 0, 5000, nullptr,
+     "how near a new track must be to where a given-up track would be by now (its last position moved on at its velocity) to take its id, mm"},
     {"vision.track.colour_sigma", KeyType::integer, "16", 0, 255, nullptr,
      "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},
     {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
@@ -158,6 +162,8 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   tp.meas_sigma_d_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_d_px") * 16));
   tp.init_speed_sigma_mm_s = as_int(cfg, "vision.track.init_speed_sigma_mm_s");
   tp.min_z_mm = as_int(cfg, "vision.track.min_z_mm");
+  tp.reid_frames = as_int(cfg, "vision.track.reid_frames");
+  tp.reid_mm = as_int(cfg, "vision.track.reid_mm");
   out.track.colour_sigma = as_int(cfg, "vision.track.colour_sigma");
   return true;
 }

@@ -258,6 +258,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
   d.ambiguous_updates = p.tracker.ambiguous();
   d.bad_covariance = p.tracker.bad_covariance();
   d.handovers = p.counter.handovers();
+  d.reidentified = p.tracker.reidentified();
   d.pending_dropped = p.counter.pending_dropped();
   return d;
 }

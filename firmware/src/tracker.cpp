@@ -40,6 +40,47 @@ bool Tracker::init(const TrackParams& p, const StereoGeometry& g, double fps) {
 
 void Tracker::reset() {
   for (Track& t : tracks_) t = Track{};
+  for (Lost& l : lost_) l = Lost{};
+}
+
+void Tracker::keep_lost(const Track& t) {
+  if (p_.reid_frames <= 0 || !t.confirmed) return;
+  int slot = 0;
+  for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
+    if (lost_[i].id == 0) {
+      slot = i;
+      break;
+    }
+    if (lost_[i].age > lost_[slot].age) slot = i;
+  }
+  lost_[slot].id = t.id;
+  lost_[slot].age = 0;
+  for (int k = 0; k < 6; ++k) lost_[slot].x[k] = t.ekf.x[k];
+}
+
+// The id of the kept track nearest to t's position (within reid_mm of where it would be now), or 0.
+std::uint32_t Tracker::take_lost_id(const Track& t) {
+  int best = -1;
+  std::int64_t best_d2 = std::int64_t{p_.reid_mm} * p_.reid_mm;
+  for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
+    const Lost& l = lost_[i];
+    if (l.id == 0) continue;
+    const Q24 age = Q24::from_int(l.age);
+    std::int64_t d2 = 0;
+    for (int a = 0; a < 6; a += 2) {
+      const std::int64_t d = (t.ekf.x[a] - (l.x[a] + l.x[a + 1] * age)).round_int();
+      d2 += d * d;
+    }
+    if (d2 <= best_d2) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  if (best < 0) return 0;
+  const std::uint32_t id = lost_[best].id;
+  lost_[best] = Lost{};
+  ++reid_;
+  return id;
 }
 
 // Colour term of the assignment cost, in the Mahalanobis cost's units (1/4096 sigma^2): the squared
@@ -59,6 +100,8 @@ std::int64_t Tracker::colour_cost(const Track& t, const Measurement& m) const {
 void Tracker::step(const Measurement* meas, int n_meas) {
   if (n_meas > hc::cap::kMaxMeasurements) n_meas = hc::cap::kMaxMeasurements;
   if (n_meas < 0) n_meas = 0;
+  for (Lost& l : lost_)
+    if (l.id != 0 && ++l.age > p_.reid_frames) l = Lost{};
   // Predict (Eq. (5)/(6)).
   int n_rows = 0;
   for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
@@ -135,12 +178,14 @@ void Tracker::step(const Measurement* meas, int n_meas) {
                      t.ekf.x[2].saturated() || t.ekf.x[4].saturated();
     if (bad) ++bad_cov_;
     if (bad || (t.confirmed && t.misses > p_.death_misses) || (!t.confirmed && t.misses >= p_.tentative_misses)) {
+      if (!bad) keep_lost(t);
       t = Track{};
       continue;
     }
     if (!t.confirmed && t.hits >= p_.birth_hits) {
       t.confirmed = true;
-      t.id = next_id_++;
+      const std::uint32_t old = take_lost_id(t);
+      t.id = old != 0 ? old : next_id_++;
     }
   }
   // Births: measurements no track claimed and no track gated (a split region is not a new person).
@@ -171,7 +216,8 @@ void Tracker::step(const Measurement* meas, int n_meas) {
     ekf_init(model_, to_meas(meas[j]), t.ekf);
     if (p_.birth_hits <= 1) {
       t.confirmed = true;
-      t.id = next_id_++;
+      const std::uint32_t old = take_lost_id(t);
+      t.id = old != 0 ? old : next_id_++;
     }
   }
 }

@@ -95,6 +95,7 @@ struct PipelineDiagnostics {
   std::uint32_t ambiguous_updates = 0;  // since init: predict-only updates (merged measurement)
   std::uint32_t bad_covariance = 0;     // since init: tracks dropped for a non-positive covariance
   std::uint32_t handovers = 0;          // since init: line sides handed to a new track (ID switch)
+  std::uint32_t reidentified = 0;       // since init: new tracks that took the id of one given up nearby
   std::uint32_t pending_dropped = 0;    // since init: crossings made while predicted only, never confirmed
 };
 

@@ -21,6 +21,9 @@ struct TrackParams {
   int meas_sigma_d_q4 = 4;       // measurement noise of the mean disparity, 1/16 px
   int init_speed_sigma_mm_s = 1500;  // velocity uncertainty of a new track, mm/s
   int min_z_mm = 300;            // nearest valid distance from the camera
+  int reid_frames = 30;          // a confirmed track lost (death_misses) keeps its identity this many frames:
+                                 // a new track confirmed where it would be by now takes its id (0 = off)
+  int reid_mm = 700;             // ... within this distance of its last position moved on at its velocity
   int colour_sigma = 16;         // grey levels: expected change of a person's mean colour between frames;
                                  // the colour distance in these units is added to the assignment cost (0 = off)
 };
@@ -46,7 +49,10 @@ struct Track {
 
 // Thread safety: one thread. All storage is inside the object; nothing allocates.
 // Full table: a measurement that would start a new track while all kMaxTracks rows are in use
-// is not tracked (counted in table_full()).
+// is not tracked (counted in table_full()). Re-identification: a confirmed track that dies of
+// misses is kept for reid_frames in a table of kMaxTracks records (when full, the oldest is
+// replaced); a track confirmed within reid_mm of where a kept one would be by now (last position
+// moved on at its last velocity) takes that one's id instead of a new one (counted in reidentified()).
 class Tracker {
  public:
   [[nodiscard]] bool init(const TrackParams& p, const StereoGeometry& g, double fps);
@@ -58,16 +64,25 @@ class Tracker {
   std::uint32_t table_full() const { return table_full_; }
   std::uint32_t ambiguous() const { return ambiguous_; }      // predict-only updates (shared measurement)
   std::uint32_t bad_covariance() const { return bad_cov_; }   // tracks dropped for a non-PD S
+  std::uint32_t reidentified() const { return reid_; }        // confirmations that took a lost track's id
   const EkfModel<Q24>& model() const { return model_; }
 
  private:
   std::int64_t colour_cost(const Track& t, const Measurement& m) const;
+  struct Lost {
+    std::uint32_t id = 0;  // 0 = empty
+    std::int32_t age = 0;  // frames since it died
+    Q24 x[6];              // state when it died
+  };
+  void keep_lost(const Track& t);
+  std::uint32_t take_lost_id(const Track& t);
+  Lost lost_[hc::cap::kMaxTracks];
   static constexpr int kCols = hc::cap::kMaxMeasurements + hc::cap::kMaxTracks;
   TrackParams p_;
   EkfModel<Q24> model_{};
   Q24 gate2_;
   std::uint32_t next_id_ = 1;
-  std::uint32_t table_full_ = 0, ambiguous_ = 0, bad_cov_ = 0;
+  std::uint32_t table_full_ = 0, ambiguous_ = 0, bad_cov_ = 0, reid_ = 0;
   Track tracks_[hc::cap::kMaxTracks];
   bool gated_[hc::cap::kMaxTracks][hc::cap::kMaxMeasurements];
   std::int64_t cost_[hc::cap::kMaxTracks * kCols];

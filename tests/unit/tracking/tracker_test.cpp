@@ -113,6 +113,40 @@ TEST(TrackTracker, BirthAfterNHitsDeathAfterMMisses) {
   EXPECT_EQ(confirmed(*t), 0);
 }
 
+// A walker hidden longer than death_misses comes back where they would be by now: the new track
+// takes the old id (within reid_frames and reid_mm); too late, too far or with re-identification
+// off, a new id.
+std::uint32_t id_after_gap(int reid_frames, int gap_frames, double jump_mm) {
+  TrackParams p;
+  p.death_misses = 5;
+  p.reid_frames = reid_frames;
+  auto t = make_tracker(p);
+  double x = -1500;
+  const double step_mm = 40;  // 1.2 m/s at 30 frames/s
+  for (int k = 0; k < 20; ++k, x += step_mm) {
+    const Measurement m = meas_at(x, 500, 6000);
+    t->step(&m, 1);
+  }
+  EXPECT_NE(find_id(*t, 1), nullptr);
+  for (int k = 0; k < gap_frames; ++k, x += step_mm) t->step(nullptr, 0);
+  EXPECT_EQ(find_id(*t, 1), nullptr);  // given up
+  for (int k = 0; k < 3; ++k, x += step_mm) {
+    const Measurement m = meas_at(x + jump_mm, 500, 6000);
+    t->step(&m, 1);
+  }
+  EXPECT_EQ(confirmed(*t), 1);
+  for (int i = 0; i < Tracker::capacity(); ++i)
+    if (t->track(i).used && t->track(i).confirmed) return t->track(i).id;
+  return 0;
+}
+
+TEST(TrackTracker, AWalkerHiddenLongerThanDeathMissesKeepsTheirId) {
+  EXPECT_EQ(id_after_gap(30, 15, 0), 1u);
+  EXPECT_EQ(id_after_gap(0, 15, 0), 2u);     // re-identification off
+  EXPECT_EQ(id_after_gap(30, 40, 0), 2u);    // hidden too long
+  EXPECT_EQ(id_after_gap(30, 15, 1500), 2u); // someone else, 1.5 m away
+}
+
 // Two people walk toward each other and pass; during the pass the labeling sees one merged blob
 // for a few frames (or nothing). IDs must stay with the people.
 TEST(TrackTracker, IdsStableThroughCrossingAndOcclusion) {
