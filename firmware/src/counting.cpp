@@ -95,12 +95,7 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
       }
     }
     if (best >= 0) {
-      for (int k = 0; k < hc::cap::kMaxLines; ++k) {
-        s.side[k] = lost_[best].side[k];
-        s.pending[k] = lost_[best].pending[k];
-        s.pending_frame[k] = lost_[best].pending_frame[k];
-        s.pending_pos[k] = lost_[best].pending_pos[k];
-      }
+      for (int k = 0; k < hc::cap::kMaxLines; ++k) s.line[k] = lost_[best].line[k];
       lost_[best] = Lost{};
       ++handovers_;
     } else {
@@ -111,7 +106,7 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
         bool within = false;
         line_coords(li, pos, s_mm, within);
         if (within && s_mm != 0 && s_mm > -geo_[li].hysteresis_mm && s_mm < geo_[li].hysteresis_mm)
-          s.side[li] = s_mm > 0 ? 1 : -1;
+          s.line[li].side = s_mm > 0 ? 1 : -1;
       }
     }
   }
@@ -129,32 +124,33 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
     std::int64_t s_mm = 0;
     bool within = false;
     line_coords(li, pos, s_mm, within);
-    std::int8_t now = s.side[li];
+    LineMemory& m = s.line[li];
+    std::int8_t now = m.side;
     if (s_mm >= g.hysteresis_mm) now = 1;
     else if (s_mm <= -g.hysteresis_mm) now = -1;
-    if (now != s.side[li]) {
-      const std::int8_t before = s.side[li];
-      s.side[li] = now;
-      if (s.pending[li] != 0) {
-        s.pending[li] = 0;  // back on the side it came from, unconfirmed: nothing was crossed
+    if (now != m.side) {
+      const std::int8_t before = m.side;
+      m.side = now;
+      if (m.pending != 0) {
+        m.pending = 0;  // back on the side it came from, unconfirmed: nothing was crossed
         ++pending_dropped_;
         continue;
       }
       if (before == 0 || !within) continue;  // first side seen, or passing beside the segment
       if (g.min_height_mm > 0 && height_above_floor(li, head) < g.min_height_mm) continue;
       if (!measured) {
-        s.pending[li] = now;
-        s.pending_frame[li] = frame_;
-        s.pending_pos[li] = pos;
+        m.pending = now;
+        m.pending_frame = frame_;
+        m.pending_pos = pos;
         continue;
       }
       remember(frame_, li, now, pos);
       if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), now > 0};
-    } else if (s.pending[li] != 0 && measured && s_mm * s.pending[li] > 0) {
+    } else if (m.pending != 0 && measured && s_mm * m.pending > 0) {
       // Measured past the line: the crossing made while predicted only is confirmed.
-      remember(s.pending_frame[li], li, s.pending[li], s.pending_pos[li]);
-      if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), s.pending[li] > 0};
-      s.pending[li] = 0;
+      remember(m.pending_frame, li, m.pending, m.pending_pos);
+      if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), m.pending > 0};
+      m.pending = 0;
     }
   }
   return n;
@@ -190,21 +186,20 @@ int Counter::end_frame(Crossing* out, std::uint32_t* ids, int capacity) {
   for (Lost& l : lost_) {
     if (l.frame == 0 || frame_ - l.frame < static_cast<std::uint32_t>(kHandoverFrames)) continue;
     for (int k = 0; k < n_lines_; ++k) {
-      if (l.pending[k] == 0) continue;
-      if (counted_nearby(k, l.pending[k], l.pending_frame[k], l.pending_pos[k])) {
+      LineMemory& m = l.line[k];
+      if (m.pending == 0) continue;
+      if (counted_nearby(k, m.pending, m.pending_frame, m.pending_pos)) {
         ++pending_dropped_;
       } else {
         if (n >= capacity) continue;  // no room this frame: stays pending until the next
-        remember(l.pending_frame[k], k, l.pending[k], l.pending_pos[k]);
-        out[n] = {static_cast<std::uint8_t>(k), l.pending[k] > 0};
+        remember(m.pending_frame, k, m.pending, m.pending_pos);
+        out[n] = {static_cast<std::uint8_t>(k), m.pending > 0};
         if (ids) ids[n] = l.id;
         ++n;
       }
-      l.pending[k] = 0;
+      m.pending = 0;
     }
-    bool any = false;
-    for (const std::int8_t p : l.pending) any = any || p != 0;
-    if (!any) l = Lost{};
+    if (!l.any_pending()) l = Lost{};
   }
   for (Slot& s : slots_) {
     if (s.id == 0 || s.seen) continue;
@@ -216,26 +211,17 @@ int Counter::end_frame(Crossing* out, std::uint32_t* ids, int capacity) {
     if (slot < 0) {
       slot = 0;
       for (int i = 1; i < hc::cap::kMaxTracks; ++i) {
-        bool pi = false, ps = false;
-        for (int k = 0; k < n_lines_; ++k) {
-          pi = pi || lost_[i].pending[k] != 0;
-          ps = ps || lost_[slot].pending[k] != 0;
-        }
+        const bool pi = lost_[i].any_pending(), ps = lost_[slot].any_pending();
         if ((ps && !pi) || (ps == pi && lost_[i].frame < lost_[slot].frame)) slot = i;
       }
-      for (const std::int8_t p : lost_[slot].pending) pending_dropped_ += p != 0;
+      for (const LineMemory& m : lost_[slot].line) pending_dropped_ += m.pending != 0;
     }
     Lost& l = lost_[slot];
     l.frame = frame_;
     l.id = s.id;
     l.last = s.last;
     l.vel = s.vel;
-    for (int k = 0; k < hc::cap::kMaxLines; ++k) {
-      l.side[k] = s.side[k];
-      l.pending[k] = s.pending[k];
-      l.pending_frame[k] = s.pending_frame[k];
-      l.pending_pos[k] = s.pending_pos[k];
-    }
+    for (int k = 0; k < hc::cap::kMaxLines; ++k) l.line[k] = s.line[k];
     s = Slot{};
   }
   ++frame_;

@@ -106,25 +106,31 @@ class Counter {
     std::int64_t fx_q16, fy_q16, fz_q16;  // unit normal of the floor plane P, Q16
     std::int32_t hysteresis_mm, min_height_mm;
   };
+  // What is remembered per person and line.
+  struct LineMemory {
+    std::int8_t side = 0;            // 0 unknown, +1 in, -1 out
+    std::int8_t pending = 0;         // crossing made while predicted only: +1 in, -1 out, 0 none
+    std::uint32_t pending_frame = 0; // when it was made
+    Vec3Mm pending_pos;              // where
+  };
   struct Slot {
     std::uint32_t id = 0;  // 0 = empty
     bool seen = false;     // observed this frame
     Vec3Mm last;
-    Vec3Mm vel;                // smoothed velocity, mm per frame x 16
+    Vec3Mm vel;                 // smoothed velocity, mm per frame x 16
     std::int32_t observed = 0;  // frames observed
-    std::int8_t side[hc::cap::kMaxLines] = {};  // 0 unknown, +1 in, -1 out
-    std::int8_t pending[hc::cap::kMaxLines] = {};  // crossing made while predicted only: +1 in, -1 out, 0 none
-    std::uint32_t pending_frame[hc::cap::kMaxLines] = {};
-    Vec3Mm pending_pos[hc::cap::kMaxLines];
+    LineMemory line[hc::cap::kMaxLines];
   };
   struct Lost {
     std::uint32_t frame = 0;  // frame_ when lost; 0 = empty
     std::uint32_t id = 0;
     Vec3Mm last, vel;
-    std::int8_t side[hc::cap::kMaxLines] = {};
-    std::int8_t pending[hc::cap::kMaxLines] = {};
-    std::uint32_t pending_frame[hc::cap::kMaxLines] = {};
-    Vec3Mm pending_pos[hc::cap::kMaxLines];
+    LineMemory line[hc::cap::kMaxLines];
+    bool any_pending() const {
+      for (const LineMemory& m : line)
+        if (m.pending != 0) return true;
+      return false;
+    }
   };
   // Crossings counted recently (ring of kRecent; when full the oldest is overwritten), for the
   // duplicate test of pending crossings.
