@@ -414,17 +414,26 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
       return best;
     };
     const int lr_tol = s.p.lr_tolerance_px;
-    for (int k = 0; k < n_runs; ++k)
-      for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {
-        const int best = bd[x];
-        if (best < 0) continue;
-        int right_best = rd[-(x - best)];
-        if (keys) {
-          right_best = key_disparity(rk[-(x - best)]);
-          if (right_best == -2) right_best = exact_right_best(x - best);
+    if (keys) {
+      // Branch-free: a rejected pixel (bd -1) already has out[x] = 0, so it may take any verdict;
+      // it reads the key of right pixel x instead.
+      for (int k = 0; k < n_runs; ++k)
+        for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {
+          const int best = bd[x];
+          const int xr = x - std::max(best, 0);
+          int right_best = key_disparity(rk[-xr]);
+          if (right_best == -2 && best >= 0) [[unlikely]]
+            right_best = exact_right_best(xr);
+          out[x] = std::abs(right_best - best) > lr_tol ? std::uint16_t{0} : out[x];
         }
-        if (std::abs(right_best - best) > lr_tol) out[x] = 0;
-      }
+    } else {
+      for (int k = 0; k < n_runs; ++k)
+        for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {
+          const int best = bd[x];
+          if (best < 0) continue;
+          if (std::abs(rd[-(x - best)] - best) > lr_tol) out[x] = 0;
+        }
+    }
   }
 }
 
