@@ -44,6 +44,19 @@ HC_VEC void theta_inf_outside(const std::uint8_t* __restrict lab, const std::uin
     cand[x] = c;
   }
 }
+// Luminance ratio of a 3-channel row's pixels [0, n) (rat[x], kNoRatio where not foreground),
+// branch-free over the row's foreground extent: the same value as the per-pixel formula in apply().
+HC_VEC void ratio_row3(const std::uint8_t* __restrict lab, const std::uint8_t* __restrict in,
+                       const std::uint8_t* __restrict bg, const std::uint32_t* __restrict recip,
+                       std::uint16_t* __restrict rat, int n) {
+  for (int x = 0; x < n; ++x) {
+    const std::uint32_t si = in[3 * x] + in[3 * x + 1] + in[3 * x + 2];
+    const std::uint32_t sb = bg[3 * x] + bg[3 * x + 1] + bg[3 * x + 2];
+    const std::uint32_t q = std::min<std::uint32_t>((si * recip[sb] + 128) >> 8, 0xFFFEu);
+    const std::uint16_t r = static_cast<std::uint16_t>(sb == 0 ? 0xFFFEu : q);
+    rat[x] = lab[x] == kLabelForeground ? r : kNoRatio;
+  }
+}
 }  // namespace
 
 struct ShadowDetector::State {
@@ -119,9 +132,7 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
       return static_cast<std::uint16_t>(r);
     };
     if (C == 3)
-      for_each_foreground(lab, lo, hi, [&](int x) {
-        rat[x] = ratio(in[3 * x] + in[3 * x + 1] + in[3 * x + 2], bg[3 * x] + bg[3 * x + 1] + bg[3 * x + 2]);
-      });
+      ratio_row3(lab + lo, in + 3 * lo, bg + 3 * lo, recip, rat + lo, hi - lo + 1);
     else
       for_each_foreground(lab, lo, hi, [&](int x) { rat[x] = ratio(in[x], bg[x]); });
   };
