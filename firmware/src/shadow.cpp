@@ -44,18 +44,26 @@ HC_VEC void theta_inf_outside(const std::uint8_t* __restrict lab, const std::uin
     cand[x] = c;
   }
 }
-// Luminance ratio of a 3-channel row's pixels [0, n) (rat[x], kNoRatio where not foreground),
-// branch-free over the row's foreground extent: the same value as the per-pixel formula in apply().
+// Luminance ratio of a 3-channel row's pixels [0, n) (rat[x]; kNoRatio where not foreground, the
+// caller's fill left it there), branch-free in blocks of 16 pixels, blocks without foreground
+// skipped: the same value as the per-pixel formula in apply().
 HC_VEC void ratio_row3(const std::uint8_t* __restrict lab, const std::uint8_t* __restrict in,
                        const std::uint8_t* __restrict bg, const std::uint32_t* __restrict recip,
                        std::uint16_t* __restrict rat, int n) {
-  for (int x = 0; x < n; ++x) {
+  constexpr int kBlock = 16;
+  const auto one = [&](int x) {
     const std::uint32_t si = in[3 * x] + in[3 * x + 1] + in[3 * x + 2];
     const std::uint32_t sb = bg[3 * x] + bg[3 * x + 1] + bg[3 * x + 2];
     const std::uint32_t q = std::min<std::uint32_t>((si * recip[sb] + 128) >> 8, 0xFFFEu);
     const std::uint16_t r = static_cast<std::uint16_t>(sb == 0 ? 0xFFFEu : q);
     rat[x] = lab[x] == kLabelForeground ? r : kNoRatio;
+  };
+  int x = 0;
+  for (; x + kBlock <= n; x += kBlock) {
+    if (!word_has_foreground(load_word(lab + x)) && !word_has_foreground(load_word(lab + x + 8))) continue;
+    for (int i = 0; i < kBlock; ++i) one(x + i);
   }
+  for (; x < n; ++x) one(x);
 }
 }  // namespace
 
