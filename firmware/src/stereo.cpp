@@ -60,7 +60,10 @@ struct StereoMatcher::State {
   std::unique_ptr<std::int16_t[]> rbest_c, rbest_d;  // w + dp: right-to-left winner, [w - 1 - xr]
   std::unique_ptr<std::uint16_t[]> rbest_key;   // w + dp: the same as keys (at most 64 disparities)
   std::unique_ptr<std::int16_t[]> best_d;      // w: winner of the row's pixels, -1 none / rejected
-  std::unique_ptr<std::int16_t[]> runs;        // w + 2: [start, end] pairs of the row's spans
+  std::unique_ptr<std::int16_t[]> runs;        // h rows of runs_stride: [start, end] pairs of each row's spans (step 1)
+  std::unique_ptr<std::int16_t[]> n_runs;      // h: spans per row
+  int runs_stride = 0;                         // 2 x the most spans a row can have
+  std::int16_t* runs_row(int y) { return runs.get() + static_cast<std::ptrdiff_t>(y) * runs_stride; }
 
   std::uint16_t* cl(int y) { return census_l.get() + static_cast<std::ptrdiff_t>(y) * w; }
   std::uint16_t* crr(int y) { return census_rr.get() + static_cast<std::ptrdiff_t>(y) * rstride; }
@@ -111,10 +114,13 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->rbest_d.reset(new (std::nothrow) std::int16_t[wpd]);
   s->rbest_key.reset(new (std::nothrow) std::uint16_t[wpd]);
   s->best_d.reset(new (std::nothrow) std::int16_t[width]);
-  s->runs.reset(new (std::nothrow) std::int16_t[static_cast<std::size_t>(width) + 2]);
+  // Spans are more than kMergeGap apart, so a row has at most (w + kMergeGap) / (kMergeGap + 1) + 1.
+  s->runs_stride = 2 * ((width + kMergeGap) / (kMergeGap + 1) + 1);
+  s->runs.reset(new (std::nothrow) std::int16_t[static_cast<std::size_t>(height) * s->runs_stride]);
+  s->n_runs.reset(new (std::nothrow) std::int16_t[height]);
   if (!s->census_l || !s->census_rr || !s->census_tmp || !s->hring || !s->colsum || !s->colsum_row || !s->fgbits ||
       !s->need || !s->vneed || !s->row_lo || !s->row_hi || !s->rinv || !s->dinv || !s->rbest_c || !s->rbest_d ||
-      !s->rbest_key || !s->best_d || !s->runs)
+      !s->rbest_key || !s->best_d || !s->runs || !s->n_runs)
     return false;
   for (int d = 0; d < s->dp; ++d) s->dinv[d] = d < p.max_disparity ? 0 : kInvalidCost;
   s_ = std::move(s);
@@ -253,7 +259,6 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   //    each row dilated by r are the columns its windows read (need).
   const int xmin_match = r, xmax_match = w - 1 - r;
   int ymin = h, ymax = -1;
-  std::int16_t* runs = s.runs.get();
   for (int y = 0; y < h; ++y) {
     int lo = w, hi = -1;
     if (y >= r && y < h - r) {
@@ -276,7 +281,9 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
       std::memset(nrow, 0, static_cast<std::size_t>(nw) * sizeof(std::uint64_t));
       std::uint64_t* frow = s.fg_row(y);
       foreground_mask(masked_l ? left_mask.row(y) : nullptr, lo, hi, frow, nw);
+      std::int16_t* runs = s.runs_row(y);
       const int n_runs = find_spans(frow, nw, runs);
+      s.n_runs[y] = static_cast<std::int16_t>(n_runs);
       for (int k = 0; k < n_runs; ++k) set_bits(nrow, runs[2 * k] - r, runs[2 * k + 1] + r);
     }
   }
@@ -373,7 +380,8 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     });
 
     // 4. Which right pixels xr = x - d a foreground pixel of this row can match (-xr indexed).
-    const int n_runs = find_spans(s.fg_row(y), nw, runs);
+    const std::int16_t* runs = s.runs_row(y);  // found in step 1
+    const int n_runs = s.n_runs[y];
     const int xr_lo = lo - dp + 1, xr_hi = hi;
     if (keys) {
       std::fill(rk - xr_hi, rk - xr_lo + 1, std::uint16_t{0xFFFF});
