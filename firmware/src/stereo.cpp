@@ -45,6 +45,7 @@ struct StereoMatcher::State {
   int nw = 0;           // 64-bit words per column-mask row
   int rstride = 0;      // reversed right census row: w + dp elements
   StereoParams p;
+  bool ham_v4 = false;  // 512-bit Hamming kernel: the CPU has it (x86-64-v4) and nb is even
   std::unique_ptr<std::uint16_t[]> census_l;   // h rows of w
   std::unique_ptr<std::uint16_t[]> census_rr;  // h rows of (w + dp): right census reversed, [w - 1 - xr]; 0 for xr < 0
   std::unique_ptr<std::uint16_t[]> census_tmp; // w: one right row before reversing
@@ -94,6 +95,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->nb = s->dp / kLanes;
   s->nw = (width + kWordBits - 1) / kWordBits;
   s->rstride = width + s->dp;
+  s->ham_v4 = hc_cpu_has_v4() && s->nb % 2 == 0;
   const std::size_t wd = static_cast<std::size_t>(width) * s->dp;
   const std::size_t wpd = static_cast<std::size_t>(width) + s->dp;
   const std::size_t masks = static_cast<std::size_t>(height) * s->nw;
@@ -327,7 +329,10 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     std::int16_t* out = s.hrow(yy);
     const std::uint16_t* cl = s.cl(yy);
     const std::uint16_t* rr = s.crr(yy) + (w - 1);
-    for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols(cl, rr, out, a, b, s.nb); });
+    if (s.ham_v4)
+      for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols_v4(cl, rr, out, a, b, s.nb); });
+    else
+      for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols(cl, rr, out, a, b, s.nb); });
   };
   for (int yy = y_first; yy < ymin + r; ++yy) hamming(yy);
 

@@ -241,6 +241,34 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
   }
 }
 
+#if HC_HAVE_V4
+// The same with 32 lanes (two blocks) per step; nb even.
+HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
+                           std::int16_t* __restrict out, int a, int b, int nb) {
+  typedef std::uint16_t VecU16x32 __attribute__((vector_size(64)));
+  const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(nb) * kLanes;
+  for (int x = a; x <= b; ++x) {
+    const VecU16x32 c = VecU16x32{} + cl[x];
+    const std::uint16_t* p = rr - x;
+    std::int16_t* o = out + x * dp;
+    for (int k = 0; k < nb; k += 2) {
+      VecU16x32 v;
+      std::memcpy(&v, p + k * kLanes, sizeof v);
+      v ^= c;
+      v = v - ((v >> 1) & 0x5555);
+      v = (v & 0x3333) + ((v >> 2) & 0x3333);
+      v = (v + (v >> 4)) & 0x0F0F;
+      v = (v + (v >> 8)) & 0x1F;
+      std::memcpy(o + k * kLanes, &v, sizeof v);
+    }
+  }
+}
+#else
+void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
+  hamming_cols(cl, rr, out, a, b, nb);
+}
+#endif
+
 HC_VEC int census_span(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
                        const std::uint8_t* __restrict r2, const std::uint8_t* __restrict r3,
                        const std::uint8_t* __restrict c, int x0, int n, std::uint16_t* __restrict out) {
