@@ -2,6 +2,7 @@
 // stereo, labeling and 3D measurement, EKF tracking, counting.
 #include "firmware/pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "firmware/region_colour.hpp"
@@ -185,8 +186,10 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
   {
     Counter::Crossing cr[hc::cap::kMaxLines];
     std::uint32_t ids[hc::cap::kMaxLines];
-    const int n = p.counter.end_frame(cr, ids, hc::cap::kMaxLines);
-    for (int k = 0; k < n && out.n_events < kMaxEventsPerFrame; ++k) {
+    // Late crossings that do not fit this frame's events stay pending in the counter for the next.
+    const int room = std::min(hc::cap::kMaxLines, kMaxEventsPerFrame - out.n_events);
+    const int n = p.counter.end_frame(cr, ids, room);
+    for (int k = 0; k < n; ++k) {
       CrossingEvent& e = out.events[out.n_events++];
       e.line = cr[k].line;
       e.direction = cr[k].in ? Direction::in : Direction::out;
