@@ -183,6 +183,15 @@ int cmd_replay(int argc, char** argv) {
   }
   std::uint32_t last_frame = 0;
   const bool settle = args.has("--settle");
+  const auto add_events = [&](std::uint32_t frame, const fw::PipelineOutput& out, const fw::Pipeline& pipe) {
+    for (int i = 0; i < out.n_events; ++i) {
+      const fw::CrossingEvent& e = out.events[i];
+      (e.direction == fw::Direction::in ? in_count : out_count)[e.line] += 1;
+      if (events)
+        std::fprintf(events, "%u,%u,%s,%s\n", frame, e.track_id, pipe.config().lines[e.line].name,
+                     e.direction == fw::Direction::in ? "in" : "out");
+    }
+  };
   const long frames = run_replay(
       o,
       [&](std::uint32_t frame, const fw::PipelineOutput& out, const fw::Pipeline& pipe) {
@@ -229,26 +238,13 @@ int cmd_replay(int argc, char** argv) {
           std::fprintf(tracks, "%u,%u,%d,%d,%d,%d,%d,%.4f\n", frame, t.id, t.pos.x_mm, t.pos.y_mm, t.pos.z_mm, t.u_px,
                        t.v_px, t.disparity_q4 / 16.0);
         }
-        for (int i = 0; i < out.n_events; ++i) {
-          const fw::CrossingEvent& e = out.events[i];
-          (e.direction == fw::Direction::in ? in_count : out_count)[e.line] += 1;
-          if (events)
-            std::fprintf(events, "%u,%u,%s,%s\n", frame, e.track_id, pipe.config().lines[e.line].name,
-                         e.direction == fw::Direction::in ? "in" : "out");
-        }
+        add_events(frame, out, pipe);
         for (int z = 0; z < out.n_zones; ++z) occ_max[z] = std::max<int>(occ_max[z], out.zone_occupancy[z]);
         return true;
       },
       pcfg, err,
       [&](const fw::PipelineOutput& out, const fw::Pipeline& pipe) {  // crossings still pending at the end
-        if (!settle) return;
-        for (int i = 0; i < out.n_events; ++i) {
-          const fw::CrossingEvent& e = out.events[i];
-          (e.direction == fw::Direction::in ? in_count : out_count)[e.line] += 1;
-          if (events)
-            std::fprintf(events, "%u,%u,%s,%s\n", last_frame, e.track_id, pipe.config().lines[e.line].name,
-                         e.direction == fw::Direction::in ? "in" : "out");
-        }
+        if (settle) add_events(last_frame, out, pipe);
       });
   if (tracks) std::fclose(tracks);
   if (events) std::fclose(events);

@@ -152,6 +152,21 @@ Totals frame(Counter& c, int slot, std::uint32_t id, int z, bool measured, std::
   return t;
 }
 
+// One frame of two tracks: slot 0 (id 1, at z0, 0 = not seen; measured or predicted only) and
+// slot 1 (id 2, measured, at z1, 200 mm beside it). Returns the "in" crossings of the frame.
+int two_tracks(Counter& c, int z0, bool measured0, int z1) {
+  c.begin_frame();
+  Counter::Crossing cr[4];
+  std::uint32_t ids[4];
+  int n = z0 ? c.observe(0, 1, {0, 2000, z0}, {0, 1300, z0}, cr, 4, measured0) : 0;
+  n += c.observe(1, 2, {200, 2000, z1}, {200, 1300, z1}, cr + n, 4 - n, true);
+  int in = 0;
+  for (int i = 0; i < n; ++i) in += cr[i].in;
+  n = c.end_frame(cr, ids, 4);
+  for (int i = 0; i < n; ++i) in += cr[i].in;
+  return in;
+}
+
 TEST(TrackCounting, ACrossingMadeWhilePredictedOnlyCountsWhenAMeasurementConfirmsIt) {
   const CountLineDef l = door();
   auto c = std::make_unique<Counter>();
@@ -204,16 +219,7 @@ TEST(TrackCounting, APredictedCrossingOfATrackLostForGoodCountsLateUnlessAnother
     auto c = std::make_unique<Counter>();
     ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
     int in = 0;
-    auto both = [&](int z0, bool m0, int z1) {
-      c->begin_frame();
-      Counter::Crossing cr[4];
-      std::uint32_t ids[4];
-      int n = z0 ? c->observe(0, 1, {0, 2000, z0}, {0, 1300, z0}, cr, 4, m0) : 0;
-      n += c->observe(1, 2, {200, 2000, z1}, {200, 1300, z1}, cr + n, 4 - n, true);
-      for (int i = 0; i < n; ++i) in += cr[i].in;
-      n = c->end_frame(cr, ids, 4);
-      for (int i = 0; i < n; ++i) in += cr[i].in;
-    };
+    auto both = [&](int z0, bool m0, int z1) { in += two_tracks(*c, z0, m0, z1); };
     both(5000, true, 5100);
     both(4600, true, 4700);
     both(4200, false, 4300);
@@ -230,16 +236,7 @@ TEST(TrackCounting, APersonAheadInAQueueDoesNotHideAPredictedCrossingBehindThem)
   auto c = std::make_unique<Counter>();
   ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
   int in = 0;
-  auto both = [&](int z0, bool m0, int z1) {
-    c->begin_frame();
-    Counter::Crossing cr[4];
-    std::uint32_t ids[4];
-    int n = z0 ? c->observe(0, 1, {0, 2000, z0}, {0, 1300, z0}, cr, 4, m0) : 0;
-    n += c->observe(1, 2, {200, 2000, z1}, {200, 1300, z1}, cr + n, 4 - n, true);
-    for (int i = 0; i < n; ++i) in += cr[i].in;
-    n = c->end_frame(cr, ids, 4);
-    for (int i = 0; i < n; ++i) in += cr[i].in;
-  };
+  auto both = [&](int z0, bool m0, int z1) { in += two_tracks(*c, z0, m0, z1); };
   both(5400, true, 4600);
   both(5000, true, 4200);
   both(4600, true, 3600);  // slot 1, ahead, counts from measurements
