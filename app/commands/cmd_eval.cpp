@@ -27,7 +27,8 @@ static const char kEvalHelp[] =
     "                                         track's birth hits before it (all crossings are listed too)\n"
     "  MOTA, IDF1, ID switches                confirmed tracks vs visible truth people, matched per\n"
     "                                         frame by 3D distance <= --match-mm (default 500)\n"
-    "  3D position error by distance band     matched pairs, by the true distance z (1 m bands)\n"
+    "  3D position error by distance band     matched pairs, by the true distance z (1 m bands): mean\n"
+    "                                         distance, and mean signed track - truth per camera axis\n"
     "  shadow F-measure                       left labels vs truth/shadow (CDnet 0/50/255)\n"
     "  disparity error                        vs truth/disparity where both have a disparity\n"
     "Scoring starts at --from FRAME (default: the first frame after the background has learned, as\n"
@@ -54,6 +55,7 @@ constexpr int kMaxIdRows = 512, kMaxIdCols = 1024;
 struct Band {
   long n = 0;
   double sum_err = 0, sum_z = 0;
+  double sum_d[3] = {};  // signed track - truth, camera x / y / z: a bias shows here, noise averages out
 };
 
 double acc(long truth, long got) {
@@ -253,6 +255,9 @@ int cmd_eval(int argc, char** argv) {
       ++b.n;
       b.sum_err += err3;
       b.sum_z += tv[i]->z_mm;
+      b.sum_d[0] += hv[j].x - tv[i]->x_mm;
+      b.sum_d[1] += hv[j].y - tv[i]->y_mm;
+      b.sum_d[2] += hv[j].z - tv[i]->z_mm;
     }
     if (f < start) continue;  // before the scored window nothing counts, not even false positives
     int beyond = 0;  // unmatched tracks beyond the rated range: not scored
@@ -329,9 +334,10 @@ int cmd_eval(int argc, char** argv) {
     }
   std::printf("MOTA %.3f  (gt %ld, fn %ld, fp %ld, idsw %ld)  IDF1 %.3f  ID switches %ld = %.2f per 100 tracks\n",
               mota, gt, fn, fp, idsw, idf1, idsw, idsw_per_100);
-  std::printf("%-8s %8s %12s %10s\n", "z band", "pairs", "mean err mm", "% of z");
+  std::printf("%-8s %8s %12s %10s %22s\n", "z band", "pairs", "mean err mm", "% of z", "mean dx / dy / dz mm");
   for (const auto& [b, v] : bands)
-    std::printf("%5d m  %8ld %12.1f %9.2f%%\n", b, v.n, v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z);
+    std::printf("%5d m  %8ld %12.1f %9.2f%% %7.0f %7.0f %7.0f\n", b, v.n, v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z,
+                v.sum_d[0] / v.n, v.sum_d[1] / v.n, v.sum_d[2] / v.n);
   std::printf("shadow F %.3f (shadow px taken as foreground %.2f%%)  foreground F %.3f\n", shadow_f, shadow_as_fg_pct,
               fg_f);
   std::printf("disparity: mean abs error %.3f px, bad-1 %.2f%% of %ld matched px, coverage %.1f%% of true foreground\n",

@@ -58,6 +58,17 @@ void Counter::line_coords(int line, const Vec3Mm& p, std::int64_t& s_mm, bool& w
   within = num >= 0 && num <= g.len2;
 }
 
+bool Counter::went_across(int line, const Vec3Mm& from, const Vec3Mm& to) const {
+  const Geo& g = geo_[line];
+  const std::int64_t rx = std::int64_t{to.x_mm} - from.x_mm, ry = std::int64_t{to.y_mm} - from.y_mm,
+                     rz = std::int64_t{to.z_mm} - from.z_mm;
+  const std::int64_t normal_mm = (g.nx_q16 * rx + g.ny_q16 * ry + g.nz_q16 * rz) >> 16;
+  // Within 60 deg of the normal <=> along <= sqrt(3) |normal|, with along = (r . d) / |d|:
+  // (r . d)^2 <= 3 normal^2 |d|^2 (128-bit: a 30 m line and a 30 m path stay exact).
+  const std::int64_t rd = rx * g.dx + ry * g.dy + rz * g.dz;
+  return static_cast<__int128>(rd) * rd <= static_cast<__int128>(3 * normal_mm * normal_mm) * g.len2;
+}
+
 void Counter::begin_frame() {
   for (Slot& s : slots_) s.seen = false;
 }
@@ -105,8 +116,11 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
         std::int64_t s_mm = 0;
         bool within = false;
         line_coords(li, pos, s_mm, within);
-        if (within && s_mm != 0 && s_mm > -geo_[li].hysteresis_mm && s_mm < geo_[li].hysteresis_mm)
+        if (within && s_mm != 0 && s_mm > -geo_[li].hysteresis_mm && s_mm < geo_[li].hysteresis_mm) {
           s.line[li].side = s_mm > 0 ? 1 : -1;
+          s.line[li].picked_up_in_band = true;
+          s.line[li].pickup_pos = pos;
+        }
       }
     }
   }
@@ -131,12 +145,14 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
     if (now != m.side) {
       const std::int8_t before = m.side;
       m.side = now;
+      const bool across = !m.picked_up_in_band || went_across(li, m.pickup_pos, pos);
+      m.picked_up_in_band = false;
       if (m.pending != 0) {
         m.pending = 0;  // back on the side it came from, unconfirmed: nothing was crossed
         ++pending_dropped_;
         continue;
       }
-      if (before == 0 || !within) continue;  // first side seen, or passing beside the segment
+      if (before == 0 || !within || !across) continue;  // first side seen, passing beside the segment or along the line
       if (g.min_height_mm > 0 && height_above_floor(li, head) < g.min_height_mm) continue;
       if (!measured) {
         m.pending = now;

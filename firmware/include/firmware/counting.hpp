@@ -69,6 +69,10 @@ class Counter {
   // A confirmed track in table row `slot` at `pos` (centre of gravity) whose head (top of its region)
   // is at `head`. The height filter takes the person's height as the head's distance from the line's
   // floor plane P (so it needs no camera tilt). Writes up to `capacity` crossings; returns how many.
+  // A track first seen inside a line's hysteresis band (confirmed late, near the line) takes the side
+  // it is on; leaving the band on the other side counts only if it went there across the line (its
+  // path since it was picked up within 60 deg of the line's normal): someone walking along the line
+  // inside the band who then steps off it has crossed nothing.
   // `measured`: the track was updated by a measurement this frame (false: predicted only). A crossing
   // made while predicted only is held pending: counted as soon as a measurement (of this track, or of
   // the track that inherits it by hand-over) shows the person on the new side; dropped when the track
@@ -112,6 +116,8 @@ class Counter {
     std::int8_t pending = 0;         // crossing made while predicted only: +1 in, -1 out, 0 none
     std::uint32_t pending_frame = 0; // when it was made
     Vec3Mm pending_pos;              // where
+    bool picked_up_in_band = false;  // side taken inside the band (confirmed late), not yet seen clear of it
+    Vec3Mm pickup_pos;               // where
   };
   struct Slot {
     std::uint32_t id = 0;  // 0 = empty
@@ -141,6 +147,7 @@ class Counter {
     Vec3Mm pos;  // where the counting track was then
   };
   static constexpr int kRecent = 2 * hc::cap::kMaxTracks;
+  bool went_across(int line, const Vec3Mm& from, const Vec3Mm& to) const;
   void remember(std::uint32_t frame, int line, std::int8_t dir, const Vec3Mm& pos);
   bool counted_nearby(int line, std::int8_t dir, std::uint32_t frame, const Vec3Mm& pos) const;
   Geo geo_[hc::cap::kMaxLines] = {};

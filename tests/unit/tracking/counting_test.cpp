@@ -40,6 +40,36 @@ Totals walk(Counter& c, std::uint32_t id, std::initializer_list<int> zs, std::in
   return t;
 }
 
+// Walks one track (slot 0, id) through (x, z) positions.
+Totals walk_xz(Counter& c, std::uint32_t id, std::initializer_list<std::pair<int, int>> xzs) {
+  Totals t;
+  for (const auto& [x, z] : xzs) {
+    c.begin_frame();
+    Counter::Crossing cr[4];
+    const int n = c.observe(0, id, {x, 2000, z}, {x, 1300, z}, cr, 4);
+    for (int i = 0; i < n; ++i) (cr[i].in ? t.in : t.out) += 1;
+    c.end_frame();
+  }
+  return t;
+}
+
+TEST(TrackCounting, SomeoneWalkingAlongTheLineInsideTheBandWhoStepsOffItHasCrossedNothing) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0));
+  // Picked up 200 mm on the "out" side of the line (inside the 300 mm band), walks 1.6 m along it,
+  // then steps off toward the camera: 500 mm across, 1.6 m along -> not a crossing.
+  Totals t = walk_xz(*c, 1, {{-800, 4200}, {-400, 4200}, {0, 4250}, {400, 4200}, {800, 4000}, {800, 3700}, {800, 3500}});
+  EXPECT_EQ(t.in + t.out, 0);
+  // The same pickup, walking across the line at 45 deg (within 60 deg of its normal): counted in.
+  t = walk_xz(*c, 2, {{-800, 4200}, {-600, 4000}, {-400, 3800}, {-200, 3600}});
+  EXPECT_EQ(t.in, 1);
+  EXPECT_EQ(t.out, 0);
+  // Seen clear of the band first, then walking along the line within it and off it: counted as usual.
+  t = walk_xz(*c, 3, {{-800, 4600}, {-600, 4200}, {-200, 4200}, {200, 4200}, {600, 4200}, {800, 3600}});
+  EXPECT_EQ(t.in, 1);
+}
+
 TEST(TrackCounting, CrossingInAndOut) {
   const CountLineDef l = door();
   auto c = std::make_unique<Counter>();
