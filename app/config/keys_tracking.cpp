@@ -41,6 +41,8 @@ static const KeyDesc kTrackingKeys[] = {
      "regions wider than this are several people side by side: cut at the valleys of the column profile, mm (0 = never)"},
     {"vision.label.person_width_mm", KeyType::integer, "550", 100, 2000, nullptr,
      "width one piece of a split region stands for, mm"},
+    {"vision.label.split_depth_mm", KeyType::integer, "600", 0, 10000, nullptr,
+     "a region whose upper rows are farther than its lower rows by more than this is a person behind another: cut at the largest step, mm (0 = never)"},
     // Region disparity refinement (firmware/refine.hpp).
     {"vision.refine.iterations", KeyType::integer, "4", 0, 20, nullptr,
      "Gauss-Newton steps that re-estimate each region's disparity from the grey images (0 = off: the mean of its pixels)"},
@@ -141,6 +143,8 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   out.refine.iterations = as_int(cfg, "vision.refine.iterations");
   out.split.split_width_mm = as_int(cfg, "vision.label.split_width_mm");
   out.split.person_width_mm = as_int(cfg, "vision.label.person_width_mm");
+  out.split.split_depth_mm = as_int(cfg, "vision.label.split_depth_mm");
+  out.split.min_piece_px = as_int(cfg, "vision.label.min_region_px");
   out.refine.max_residual = as_int(cfg, "vision.refine.max_residual");
   lp.min_fragment_px = as_int(cfg, "vision.label.min_fragment_px");
   lp.merge_mm = as_int(cfg, "vision.label.merge_mm");

@@ -10,19 +10,20 @@
 namespace hc::fw {
 namespace {
 
-// Statistics of the region's pixels within columns [u0, u1] (same membership rule as the split).
-Region piece_stats(ImageView<const std::uint16_t> disp, const Region& r, int u0, int u1, int tol_q4) {
-  const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
+// Statistics of the pixels within columns [u0, u1] and rows [v0, v1] whose disparity lies in
+// [lo_q4, hi_q4] (the membership rule of both cuts; 0 = no disparity is never a member).
+Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, int v1, std::int32_t lo_q4,
+                   std::int32_t hi_q4) {
   Region out;
   out.min_u = static_cast<std::int16_t>(u1);
   out.max_u = static_cast<std::int16_t>(u0);
-  out.min_v = r.max_v;
-  out.max_v = r.min_v;
+  out.min_v = static_cast<std::int16_t>(v1);
+  out.max_v = static_cast<std::int16_t>(v0);
   std::int64_t su = 0, sv = 0, sd = 0;
-  for (int y = r.min_v; y <= r.max_v; ++y) {
+  for (int y = v0; y <= v1; ++y) {
     const std::uint16_t* d = disp.row(y);
     for (int x = u0; x <= u1; ++x) {
-      if (d[x] == 0 || std::abs(static_cast<std::int32_t>(d[x]) - mean_q4) > tol_q4) continue;
+      if (d[x] == 0 || d[x] < lo_q4 || d[x] > hi_q4) continue;
       ++out.n_px;
       su += x;
       sv += y;
@@ -81,7 +82,8 @@ int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> d
     // Pieces: the first replaces the region, the others are appended; empty pieces are skipped.
     int written = 0;
     for (int c = 0; c < k; ++c) {
-      const Region piece = piece_stats(disparity_q4, r, r.min_u + cuts[c], r.min_u + cuts[c + 1] - 1, p.tolerance_q4);
+      const Region piece = piece_stats(disparity_q4, r.min_u + cuts[c], r.min_u + cuts[c + 1] - 1, r.min_v, r.max_v,
+                                       mean_q4 - p.tolerance_q4, mean_q4 + p.tolerance_q4);
       if (piece.n_px == 0) continue;
       if (written == 0)
         regions[i] = piece;
@@ -89,6 +91,69 @@ int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> d
         regions[n++] = piece;
       ++written;
     }
+  }
+  return n;
+}
+
+int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
+                       Region* regions, int n, int capacity) {
+  if (p.split_depth_mm <= 0 || !disparity_q4.valid()) return n;
+  // Per row of the box: sum and count of member disparities; prefix sums give both parts of a cut.
+  std::int64_t sum_q4[hc::cap::kMaxHeight + 1];
+  std::int32_t cnt[hc::cap::kMaxHeight + 1];
+  const int n_in = n;
+  for (int i = 0; i < n_in && n < capacity; ++i) {
+    const Region r = regions[i];
+    if (r.n_px < 2 * p.min_piece_px || r.max_v - r.min_v < 4) continue;
+    const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
+    const int rows = r.max_v - r.min_v + 1;
+    sum_q4[0] = 0;
+    cnt[0] = 0;
+    for (int k = 0; k < rows; ++k) {
+      const std::uint16_t* d = disparity_q4.row(r.min_v + k);
+      std::int64_t s = 0;
+      std::int32_t c = 0;
+      for (int x = r.min_u; x <= r.max_u; ++x) {
+        const bool in = d[x] != 0 && std::abs(static_cast<std::int32_t>(d[x]) - mean_q4) <= p.tolerance_q4;
+        s += in ? d[x] : 0;
+        c += in;
+      }
+      sum_q4[k + 1] = sum_q4[k] + s;
+      cnt[k + 1] = cnt[k] + c;
+    }
+    // The cut (first row of the lower part) with the largest step "lower minus upper" in mean disparity.
+    int best_k = -1;
+    std::int64_t best_num = 0, best_den = 1;  // step as a fraction, q4
+    for (int k = 1; k < rows; ++k) {
+      const std::int32_t cu = cnt[k], cl = cnt[rows] - cnt[k];
+      if (cu < p.min_piece_px || cl < p.min_piece_px) continue;
+      const std::int64_t su = sum_q4[k], sl = sum_q4[rows] - sum_q4[k];
+      // lower mean - upper mean = sl/cl - su/cu = (sl cu - su cl) / (cl cu)
+      const std::int64_t num = sl * cu - su * cl, den = std::int64_t{cl} * cu;
+      if (num > 0 && num * best_den > best_num * den) {
+        best_num = num;
+        best_den = den;
+        best_k = k;
+      }
+    }
+    if (best_k < 0) continue;
+    const std::int32_t upper_q4 = static_cast<std::int32_t>(sum_q4[best_k] / cnt[best_k]);
+    const std::int32_t lower_q4 =
+        static_cast<std::int32_t>((sum_q4[rows] - sum_q4[best_k]) / (cnt[rows] - cnt[best_k]));
+    if (upper_q4 <= 0 || lower_q4 <= upper_q4) continue;
+    // Depth of each part, z = b f / d; the upper part must be farther by split_depth_mm.
+    const std::int64_t bf_q16 = g.baseline_q8 * g.focal_q8;  // z_mm = bf_q16 / (256 d_q8) = bf_q16 / (4096 d_q4)
+    const std::int64_t z_up = bf_q16 / (std::int64_t{4096} * upper_q4), z_lo = bf_q16 / (std::int64_t{4096} * lower_q4);
+    if (z_up - z_lo < p.split_depth_mm) continue;
+    // Each part: its own rows, and the pixels there nearer its own mean than the other's (the rest,
+    // e.g. the one behind seen beside the head of the one in front, are left out: cleaner centres).
+    const int tol_q4 = std::max(1, (lower_q4 - upper_q4) / 2);
+    const int cut_v = r.min_v + best_k;
+    const Region up = piece_stats(disparity_q4, r.min_u, r.max_u, r.min_v, cut_v - 1, upper_q4 - tol_q4, upper_q4 + tol_q4);
+    const Region lo = piece_stats(disparity_q4, r.min_u, r.max_u, cut_v, r.max_v, lower_q4 - tol_q4, lower_q4 + tol_q4);
+    if (up.n_px < p.min_piece_px || lo.n_px < p.min_piece_px) continue;
+    regions[i] = lo;
+    regions[n++] = up;
   }
   return n;
 }

@@ -12,16 +12,29 @@ namespace hc::fw {
 // whose 3D width exceeds split_width_mm is cut into k = round(width / person_width_mm) pieces
 // (2..kMaxPieces) at the lowest points of its column profile (disparity pixels per image column,
 // lightly smoothed) near the even cuts; each piece gets its own statistics from the disparity image.
+//
+// Why the second cut: a person standing behind another, seen over their shoulder, joins them when
+// their disparities differ by less than the labeler's step (at 10 m and 320x240, 1.5 m of depth is
+// 0.5 px). Under a camera tilted down, one person's disparity *grows* toward the top of the image
+// (the head is nearer than the feet along the optical axis); a person behind is farther and higher
+// in the image. So a region whose upper rows are farther than its lower rows by more than
+// split_depth_mm is two people, cut at the row where that step is largest.
 struct SplitParams {
   int split_width_mm = 850;   // wider than this: more than one person (0 = never split)
   int person_width_mm = 550;  // the width one piece stands for
   int tolerance_q4 = 16;      // pixels of the box whose disparity is this close to the region's belong to it
+  int split_depth_mm = 600;   // upper rows farther than the lower rows by more than this: two people (0 = never)
+  int min_piece_px = 40;      // each part of a depth cut has at least this many pixels
 };
 inline constexpr int kMaxPieces = 6;
 
 // Rewrites regions[0..n) in place and appends the extra pieces while capacity allows (a region
 // that cannot be split within capacity is left whole). Returns the new count. No allocation.
 int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
+                       Region* regions, int n, int capacity);
+// The depth cut (above): each region at most once; the upper part is appended while capacity
+// allows (else the region is left whole). Returns the new count. No allocation.
+int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                        Region* regions, int n, int capacity);
 
 }  // namespace hc::fw

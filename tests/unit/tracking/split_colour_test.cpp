@@ -80,6 +80,58 @@ TEST(Split, OnePersonAndAFullTableStayWhole) {
   EXPECT_EQ(full[0].n_px, whole(two).n_px);
 }
 
+TEST(Split, APersonBehindAnotherSeenOverTheirShoulderBecomesTwoRegions) {
+  // 6.0 m in front (8 px), 7.0 m behind (110/16 = 6.9 px, 1 m farther) and higher in the image:
+  // one connected region (the disparities are within the labeler's step), two people.
+  DispImage img;
+  img.person(60, 36, 15, 80, 110);
+  img.person(58, 40, 50, 70, 128);  // in front: hides the lower body of the one behind
+  SplitParams p;
+  p.split_depth_mm = 600;
+  Region regions[4] = {whole(img)};
+  const int n = split_depth_layers(kGeo, img.view(), p, regions, 1, 4);
+  ASSERT_EQ(n, 2);
+  // regions[0] is the lower (nearer) part, regions[1] the upper (farther) one.
+  EXPECT_NEAR(regions[0].disparity_q8 / 16, 128, 1);
+  EXPECT_NEAR(regions[1].disparity_q8 / 16, 110, 1);
+  EXPECT_EQ(regions[1].min_v, 15);
+  EXPECT_EQ(regions[1].max_v, 49) << "the upper part ends above the cut";
+  EXPECT_EQ(regions[0].min_v, 50);
+  // The one in front is whole; of the one behind, what shows beside the front one's head is left out.
+  int front = 0, behind_above_cut = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      front += img.px[y * kW + x] == 128;
+      behind_above_cut += img.px[y * kW + x] == 110 && y < 50;
+    }
+  EXPECT_EQ(regions[0].n_px, front);
+  EXPECT_EQ(regions[1].n_px, behind_above_cut);
+  // Off, or no room for the second part: left whole.
+  Region again[1] = {whole(img)};
+  EXPECT_EQ(split_depth_layers(kGeo, img.view(), p, again, 1, 1), 1);
+  EXPECT_EQ(again[0].n_px, whole(img).n_px);
+  p.split_depth_mm = 0;
+  EXPECT_EQ(split_depth_layers(kGeo, img.view(), p, again, 1, 4), 1);
+}
+
+TEST(Split, OnePersonUnderATiltedCameraIsNotCutByDepth) {
+  // Under a camera tilted down the head is nearer than the feet: disparity grows toward the top
+  // (here 7.0 px at the feet to 8.6 px at the head, 6.9 m to 5.6 m).
+  DispImage img;
+  img.person(60, 36, 20, 90, 0);
+  for (int y = 20; y < 110; ++y)
+    for (int x = 60; x < 96; ++x)
+      if (img.px[y * kW + x] == 0 && (y >= 35 || (x >= 69 && x < 87))) img.px[y * kW + x] = 1;
+  for (int y = 20; y < 110; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (img.px[y * kW + x]) img.px[y * kW + x] = static_cast<std::uint16_t>(138 - (y - 20) * 26 / 90);
+  SplitParams p;
+  p.split_depth_mm = 600;
+  Region regions[4] = {whole(img)};
+  EXPECT_EQ(split_depth_layers(kGeo, img.view(), p, regions, 1, 4), 1);
+  EXPECT_EQ(regions[0].n_px, whole(img).n_px);
+}
+
 }  // namespace
 }  // namespace hc::fw
 
