@@ -71,6 +71,8 @@ static const KeyDesc kTrackingKeys[] = {
      "how near a new track must be to where a given-up track would be by now (its last position moved on at its velocity) to take its id, mm"},
     {"vision.track.colour_sigma", KeyType::integer, "16", 0, 255, nullptr,
      "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},
+    {"vision.track.coast_on_floor", KeyType::boolean, "true", 0, 0, nullptr,
+     "a track predicted only (no measurement this frame) loses the up-down part of its velocity, along the floor plane of the first count line: people walk on the floor"},
     {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
      "nearest valid distance from the camera; tracks predicted closer are dropped, mm"},
 };
@@ -169,6 +171,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   tp.reid_frames = as_int(cfg, "vision.track.reid_frames");
   tp.reid_mm = as_int(cfg, "vision.track.reid_mm");
   out.track.colour_sigma = as_int(cfg, "vision.track.colour_sigma");
+  out.track.coast_on_floor = cfg.get_bool("vision.track.coast_on_floor");
   return true;
 }
 

@@ -62,7 +62,10 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   p.cfg = cfg;
   p.cfg.stereo.max_disparity = cfg.max_disparity;
   p.geo = StereoGeometry::make(cfg.baseline_mm, cfg.focal_px, cfg.cx_px, cfg.cy_px);
-  if (cfg.n_lines > 0) set_up_from_floor(cfg.lines[0], p.cfg.label);
+  if (cfg.n_lines > 0) {
+    set_up_from_floor(cfg.lines[0], p.cfg.label);
+    for (int k = 0; k < 3; ++k) p.cfg.track.up_q12[k] = p.cfg.label.up_q12[k];
+  }
   if (cfg.bg_depth_max_range_mm > 0)  // disparity of the farthest background the depth test judges
     p.cfg.bg_depth.min_background_q4 =
         static_cast<int>(std::lround(16.0 * cfg.focal_px * cfg.baseline_mm / cfg.bg_depth_max_range_mm));
@@ -74,7 +77,7 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (!p.stereo.init(w, h, p.cfg.stereo)) return PipelineStatus::bad_parameter;
   if (!p.labeler.init(w, h, p.cfg.label)) return PipelineStatus::bad_parameter;
   // fps 0 = "as fast as the source delivers": the tracker's per-frame noise then assumes 30 frames/s.
-  if (!p.tracker.init(cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
+  if (!p.tracker.init(p.cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
   if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones)) return PipelineStatus::bad_geometry;
   if (!p.gray_left.resize(w, h) || !p.gray_right.resize(w, h) || !p.mask_left.resize(w, h) ||
       !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h) || !p.bg_disparity_q4.resize(w, h))

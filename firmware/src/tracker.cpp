@@ -97,6 +97,15 @@ std::int64_t Tracker::colour_cost(const Track& t, const Measurement& m) const {
   return std::min<std::int64_t>(4 * 4096, d2_q8 * 4096 / s2_q8);
 }
 
+void Tracker::keep_on_floor(Track& t) const {
+  const std::int64_t up[3] = {p_.up_q12[0], p_.up_q12[1], p_.up_q12[2]};
+  if (up[0] == 0 && up[1] == 0 && up[2] == 0) return;
+  // v -= (v . up) up, velocities Q24 mm/frame, up Q12.
+  Q24* v[3] = {&t.ekf.x[1], &t.ekf.x[3], &t.ekf.x[5]};
+  const std::int64_t dot = (v[0]->raw * up[0] + v[1]->raw * up[1] + v[2]->raw * up[2]) >> 12;
+  for (int k = 0; k < 3; ++k) v[k]->raw -= (dot * up[k]) >> 12;
+}
+
 void Tracker::step(const Measurement* meas, int n_meas) {
   if (n_meas > hc::cap::kMaxMeasurements) n_meas = hc::cap::kMaxMeasurements;
   if (n_meas < 0) n_meas = 0;
@@ -172,7 +181,10 @@ void Tracker::step(const Measurement* meas, int n_meas) {
   // Misses, deaths, confirmation.
   for (int r = 0; r < n_rows; ++r) {
     Track& t = tracks_[row_track_[r]];
-    if (!t.updated) ++t.misses;
+    if (!t.updated) {
+      ++t.misses;
+      if (p_.coast_on_floor) keep_on_floor(t);
+    }
     const bool bad = t.ekf.P[0][0] <= Q24{} || t.ekf.P[2][2] <= Q24{} || t.ekf.P[4][4] <= Q24{} ||
                      t.ekf.x[4] < model_.min_z_mm || t.ekf.P[4][4].saturated() || t.ekf.x[0].saturated() ||
                      t.ekf.x[2].saturated() || t.ekf.x[4].saturated();

@@ -26,6 +26,10 @@ struct TrackParams {
   int reid_mm = 700;             // ... within this distance of its last position moved on at its velocity
   int colour_sigma = 16;         // grey levels: expected change of a person's mean colour between frames;
                                  // the colour distance in these units is added to the assignment cost (0 = off)
+  bool coast_on_floor = true;    // a track predicted only loses the up-down part of its velocity (people walk
+                                 // on the floor; a velocity up or down is the region's centre moving as legs or
+                                 // heads are hidden, and coasting on it walks the track through count lines)
+  std::int32_t up_q12[3] = {0, 0, 0};  // the world's up direction in the camera frame, unit x 4096 (0: unknown, off)
 };
 
 // One row of the track table.
@@ -75,6 +79,7 @@ class Tracker {
     Q24 x[6];              // state when it died
   };
   void keep_lost(const Track& t);
+  void keep_on_floor(Track& t) const;
   std::uint32_t take_lost_id(const Track& t);
   Lost lost_[hc::cap::kMaxTracks];
   static constexpr int kCols = hc::cap::kMaxMeasurements + hc::cap::kMaxTracks;

@@ -147,6 +147,35 @@ TEST(TrackTracker, AWalkerHiddenLongerThanDeathMissesKeepsTheirId) {
   EXPECT_EQ(id_after_gap(30, 15, 1500), 2u); // someone else, 1.5 m away
 }
 
+// Up is camera -y here. A walker whose measured centre also drifts up (the legs being hidden
+// behind a counter) coasts, once hidden, along the floor only: x keeps moving, y stops.
+TEST(TrackTracker, ATrackPredictedOnlyCoastsAlongTheFloor) {
+  for (const bool on : {true, false}) {
+    TrackParams p;
+    p.coast_on_floor = on;
+    p.up_q12[1] = -4096;
+    p.death_misses = 20;
+    auto t = make_tracker(p);
+    double x = -1500, y = 800;
+    for (int k = 0; k < 20; ++k, x += 40, y -= 20) {
+      const Measurement m = meas_at(x, y, 6000);
+      t->step(&m, 1);
+    }
+    const Track* tr = find_id(*t, 1);
+    ASSERT_NE(tr, nullptr);
+    const Vec3Mm before = tr->position_mm();
+    for (int k = 0; k < 10; ++k) t->step(nullptr, 0);
+    tr = find_id(*t, 1);
+    ASSERT_NE(tr, nullptr);
+    const Vec3Mm after = tr->position_mm();
+    EXPECT_NEAR(after.x_mm - before.x_mm, 400, 80) << "on " << on;  // walking on at ~40 mm/frame
+    if (on)
+      EXPECT_NEAR(after.y_mm - before.y_mm, 0, 30) << "the up-down drift stops after the first predicted frame";
+    else
+      EXPECT_LT(after.y_mm - before.y_mm, -120) << "off: it goes on rising";
+  }
+}
+
 // Two people walk toward each other and pass; during the pass the labeling sees one merged blob
 // for a few frames (or nothing). IDs must stay with the people.
 TEST(TrackTracker, IdsStableThroughCrossingAndOcclusion) {
