@@ -57,6 +57,8 @@ static const KeyDesc kTrackingKeys[] = {
      "misses that drop a track not yet confirmed, frames"},
     {"vision.track.gate_sigma", KeyType::real, "3.0", 0.5, 20, nullptr,
      "association gate: Mahalanobis distance of (u, v, d) from the prediction, sigmas"},
+    {"vision.track.birth_gate_sigma", KeyType::real, "6.0", 0.5, 40, nullptr,
+     "no new track starts from a measurement within this Mahalanobis distance of a live track's prediction (its fragments, or two people merged), sigmas"},
     {"vision.track.accel_sigma_mm_s2", KeyType::integer, "3000", 10, 100000, nullptr,
      "process noise: random acceleration of a walking person, mm/s^2"},
     {"vision.track.meas_sigma_uv_px", KeyType::real, "1.5", 0.0625, 100, nullptr,
@@ -163,6 +165,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   tp.death_misses = as_int(cfg, "vision.track.death_misses");
   tp.tentative_misses = as_int(cfg, "vision.track.tentative_misses");
   tp.gate_sigma_q8 = static_cast<int>(std::lround(cfg.get_real("vision.track.gate_sigma") * 256));
+  tp.birth_gate_sigma_q8 = static_cast<int>(std::lround(cfg.get_real("vision.track.birth_gate_sigma") * 256));
   tp.accel_sigma_mm_s2 = as_int(cfg, "vision.track.accel_sigma_mm_s2");
   tp.meas_sigma_uv_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_uv_px") * 16));
   tp.meas_sigma_d_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_d_px") * 16));

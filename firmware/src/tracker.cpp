@@ -15,7 +15,9 @@ EkfMeas<Q24> to_meas(const Measurement& m) {
 
 bool Tracker::init(const TrackParams& p, const StereoGeometry& g, double fps) {
   if (fps <= 0 || g.focal_q8 <= 0 || g.baseline_q8 <= 0) return false;
-  if (p.birth_hits < 1 || p.death_misses < 1 || p.tentative_misses < 1 || p.gate_sigma_q8 <= 0) return false;
+  if (p.birth_hits < 1 || p.death_misses < 1 || p.tentative_misses < 1 || p.gate_sigma_q8 <= 0 ||
+      p.birth_gate_sigma_q8 <= 0)
+    return false;
   if (p.meas_sigma_uv_q4 <= 0 || p.meas_sigma_d_q4 <= 0 || p.accel_sigma_mm_s2 <= 0 || p.min_z_mm <= 0) return false;
   p_ = p;
   // Configuration time: floating point to fixed point once.
@@ -34,6 +36,8 @@ bool Tracker::init(const TrackParams& p, const StereoGeometry& g, double fps) {
   model_.min_z_mm = Q24::from_int(p.min_z_mm);
   const double gate = p.gate_sigma_q8 / 256.0;
   gate2_ = Q24::from_double(gate * gate);
+  const double birth_gate = p.birth_gate_sigma_q8 / 256.0;
+  birth_gate2_ = Q24::from_double(birth_gate * birth_gate);
   reset();
   return true;
 }
@@ -132,6 +136,7 @@ void Tracker::step(const Measurement* meas, int n_meas) {
       ekf_innovate(model_, t.ekf, to_meas(meas[j]), in);
       const Q24 m2 = in.ok ? ekf_mahalanobis2(in) : Q24::from_raw(Q24::kMax);
       gated_[row_track_[r]][j] = in.ok && m2 <= gate2_;
+      near_[row_track_[r]][j] = in.ok && m2 <= birth_gate2_;
       row[j] = gated_[row_track_[r]][j] ? (m2.raw >> 12) + colour_cost(t, meas[j]) : kNoAssignCost;
     }
     for (int k = 0; k < n_rows; ++k) row[n_meas + k] = k == r ? miss_cost : kNoAssignCost;
@@ -200,11 +205,12 @@ void Tracker::step(const Measurement* meas, int n_meas) {
       t.id = old != 0 ? old : next_id_++;
     }
   }
-  // Births: measurements no track claimed and no track gated (a split region is not a new person).
+  // Births: measurements no track claimed and none within a live track's birth gate (a split region,
+  // or the merged blob of two people, is not a new person).
   for (int j = 0; j < n_meas; ++j) {
     if (meas_used[j]) continue;
     bool gated_any = false;
-    for (int r = 0; r < n_rows && !gated_any; ++r) gated_any = gated_[row_track_[r]][j];
+    for (int r = 0; r < n_rows && !gated_any; ++r) gated_any = near_[row_track_[r]][j] || gated_[row_track_[r]][j];
     if (gated_any) continue;
     int slot = -1;
     for (int i = 0; i < hc::cap::kMaxTracks; ++i)

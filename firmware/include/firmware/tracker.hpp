@@ -15,6 +15,8 @@ struct TrackParams {
   int birth_hits = 3;            // consistent hits before a track is confirmed
   int death_misses = 10;         // misses before a track is dropped
   int gate_sigma_q8 = 3 * 256;   // Mahalanobis gate
+  int birth_gate_sigma_q8 = 6 * 256;  // no new track from a measurement this near a live track's prediction
+                                      // (its fragments, or two people merged: not a new person)
   int tentative_misses = 2;      // a tentative track is dropped after this many misses
   int accel_sigma_mm_s2 = 3000;  // process noise: random acceleration of a walking person, mm/s^2
   int meas_sigma_uv_q4 = 24;     // measurement noise of the region centre u, v, 1/16 px
@@ -85,11 +87,12 @@ class Tracker {
   static constexpr int kCols = hc::cap::kMaxMeasurements + hc::cap::kMaxTracks;
   TrackParams p_;
   EkfModel<Q24> model_{};
-  Q24 gate2_;
+  Q24 gate2_, birth_gate2_;
   std::uint32_t next_id_ = 1;
   std::uint32_t table_full_ = 0, ambiguous_ = 0, bad_cov_ = 0, reid_ = 0;
   Track tracks_[hc::cap::kMaxTracks];
   bool gated_[hc::cap::kMaxTracks][hc::cap::kMaxMeasurements];
+  bool near_[hc::cap::kMaxTracks][hc::cap::kMaxMeasurements];  // within the birth gate: no birth there
   std::int64_t cost_[hc::cap::kMaxTracks * kCols];
   int row_track_[hc::cap::kMaxTracks];
   int row_to_col_[hc::cap::kMaxTracks];

@@ -176,6 +176,31 @@ TEST(TrackTracker, ATrackPredictedOnlyCoastsAlongTheFloor) {
   }
 }
 
+// A second measurement just beside a tracked person (a fragment: an arm, a bag, a split region)
+// starts no track of its own while within the birth gate; well beyond it, it does.
+int tracks_after_fragment(double offset_mm, double birth_gate_sigma) {
+  TrackParams p;
+  p.birth_gate_sigma_q8 = static_cast<int>(birth_gate_sigma * 256);
+  auto t = make_tracker(p);
+  double x = -1000;
+  for (int k = 0; k < 10; ++k, x += 40) {
+    const Measurement m = meas_at(x, 0, 6000);
+    t->step(&m, 1);
+  }
+  for (int k = 0; k < 10; ++k, x += 40) {
+    const Measurement m[2] = {meas_at(x, 0, 6000), meas_at(x + offset_mm, 0, 6000)};
+    t->step(m, 2);
+  }
+  return confirmed(*t);
+}
+
+TEST(TrackTracker, AFragmentBesideATrackedPersonStartsNoTrack) {
+  // 3 sigma gate; at 6 m and f = 400 px, 1 px = 15 mm and sigma_uv = 1.5 px: 250 mm is ~6-7 px away.
+  EXPECT_EQ(tracks_after_fragment(250, 3.0), 2) << "gate-only births: the fragment becomes a person";
+  EXPECT_EQ(tracks_after_fragment(250, 12.0), 1) << "within the birth gate: no new track";
+  EXPECT_EQ(tracks_after_fragment(1500, 12.0), 2) << "1.5 m away: someone else";
+}
+
 // Two people walk toward each other and pass; during the pass the labeling sees one merged blob
 // for a few frames (or nothing). IDs must stay with the people.
 TEST(TrackTracker, IdsStableThroughCrossingAndOcclusion) {
