@@ -5,6 +5,7 @@
 #include "firmware/labeling.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -25,11 +26,14 @@ std::int32_t clamp32(std::int64_t v) {
 // disparity and they differ by at most `step`. Row d's extent is [lo, hi]; dn is the row above
 // (nullptr: none). Without a full label table a pixel is labelled exactly when it has a disparity,
 // so these are the tests of the per-pixel scan, done branch-free for the row (vectorised).
-inline unsigned flags_at(const std::uint16_t* d, const std::uint16_t* dn, int x, int lo, int w, int step) {
+// nz (0 or kHasDisparity) is or-ed into the flags of every pixel with a disparity.
+constexpr unsigned kHasDisparity = 16;
+inline unsigned flags_at(const std::uint16_t* d, const std::uint16_t* dn, int x, int lo, int w, int step,
+                         unsigned nz = 0) {
   const int v = d[x];
   if (v == 0) return 0;
   const auto joins = [v, step](int n) { return n != 0 && std::abs(v - n) <= step; };
-  unsigned f = x > lo && joins(d[x - 1]) ? 1u : 0u;
+  unsigned f = (x > lo && joins(d[x - 1]) ? 1u : 0u) | nz;
   if (dn) {
     if (x > 0 && joins(dn[x - 1])) f |= 2u;
     if (joins(dn[x])) f |= 4u;
@@ -47,11 +51,11 @@ inline __attribute__((always_inline)) VecU16 joins16(VecU16 v, VecU16 n, VecU16 
   return reinterpret_cast<VecU16>((n != zero) & (diff <= st));
 }
 HC_VEC void flags_inner(const std::uint16_t* __restrict d, const std::uint16_t* __restrict dn,
-                        std::uint8_t* __restrict f, int a, int b, int lo, int w, int step) {
+                        std::uint8_t* __restrict f, int a, int b, int lo, int w, int step, unsigned nz) {
   const std::uint16_t step16 = static_cast<std::uint16_t>(std::min(step, 0xFFFF));
   const VecU16 st = VecU16{} + step16, zero = VecU16{};
   const VecU16 one = zero + std::uint16_t{1}, two = zero + std::uint16_t{2}, four = zero + std::uint16_t{4},
-               eight = zero + std::uint16_t{8};
+               eight = zero + std::uint16_t{8}, nzv = zero + static_cast<std::uint16_t>(nz);
   int x = a;
   for (; x + 15 <= b; x += 16) {
     VecU16 v, w0, n0 = zero, n1 = zero, n2 = zero;
@@ -63,11 +67,29 @@ HC_VEC void flags_inner(const std::uint16_t* __restrict d, const std::uint16_t* 
       std::memcpy(&n2, dn + x + 1, sizeof n2);
     }
     const VecU16 m = (joins16(v, w0, st) & one) | (joins16(v, n0, st) & two) | (joins16(v, n1, st) & four) |
-                     (joins16(v, n2, st) & eight);
+                     (joins16(v, n2, st) & eight) | nzv;
     const VecU8 m8 = __builtin_convertvector(reinterpret_cast<VecU16>(v != zero) & m, VecU8);
     std::memcpy(f + x, &m8, sizeof m8);
   }
-  for (; x <= b; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step));
+  for (; x <= b; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step, nz));
+}
+// The flags of row d's extent [lo, hi] into f (see flags_at).
+void row_flags(const std::uint16_t* d, const std::uint16_t* dn, std::uint8_t* f, int lo, int hi, int w, int step,
+               unsigned nz) {
+  const int a = std::max(lo + 1, 1), b = std::min(hi, w - 2);
+  for (int x = lo; x <= hi && x < a; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step, nz));
+  if (a <= b) flags_inner(d, dn, f, a, b, lo, w, step, nz);
+  for (int x = std::max(a, b + 1); x <= hi; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step, nz));
+}
+inline std::uint64_t load8(const std::uint8_t* p) {
+  std::uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+// Byte index of the lowest set bit of a non-zero word of byte flags (little-endian byte order).
+inline int first_byte(std::uint64_t m) {
+  if constexpr (std::endian::native == std::endian::little) return __builtin_ctzll(m) >> 3;
+  else return __builtin_clzll(m) >> 3;
 }
 }  // namespace
 
@@ -106,14 +128,20 @@ std::int32_t pixels_to_mm_q8(const StereoGeometry& g, std::int32_t px, std::int3
 }
 
 struct Labeler::Storage {
-  std::int32_t labels[hc::cap::kMaxPixels];              // provisional label per pixel, 0 = none
+  std::int32_t labels[hc::cap::kMaxPixels];              // per-pixel scan: provisional label per pixel, 0 = none
   std::int32_t parent[kMaxProvisionalLabels + 1];        // union-find forest; parent[l] <= l
-  std::int32_t count[kMaxProvisionalLabels + 1];         // pixels per provisional label
+  std::int32_t count[kMaxProvisionalLabels + 1];         // pixels per label
   std::int32_t region_of[kMaxProvisionalLabels + 1];     // root label -> output region index, -1 = none
+  struct Stats {                                         // run scan: sums and box per label
+    std::int64_t sum_u, sum_v, sum_d;
+    std::int16_t min_u, max_u, min_v, max_v;
+  };
+  Stats stats[kMaxProvisionalLabels + 1];
+  std::int32_t run_labels[2][hc::cap::kMaxWidth + 2];    // run scan: label at x + 1 of rows y and y - 1
   std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
   std::int32_t root_of_region[hc::cap::kMaxRegions];
   std::int16_t row_lo[hc::cap::kMaxHeight], row_hi[hc::cap::kMaxHeight];  // x extent of each row's disparities
-  std::uint8_t flags[hc::cap::kMaxWidth];                 // one row's neighbour flags (flags_at)
+  std::uint8_t flags[hc::cap::kMaxWidth + 16];            // one row's neighbour flags (flags_at), zero padding
 };
 
 Labeler::Labeler() = default;
@@ -122,7 +150,10 @@ Labeler::~Labeler() = default;
 bool Labeler::init(int width, int height, const LabelParams& p) {
   if (width <= 0 || height <= 0 || width > hc::cap::kMaxWidth || height > hc::cap::kMaxHeight) return false;
   if (p.disparity_step_q4 < 0 || p.min_region_px < 1 || p.min_fragment_px < 1 || p.merge_mm < 0) return false;
-  if (!s_) s_ = std::make_unique<Storage>();
+  if (!s_) {
+    s_ = std::make_unique<Storage>();
+    std::memset(s_->run_labels, 0, sizeof s_->run_labels);  // read (and ignored) where the row above is empty
+  }
   width_ = width;
   height_ = height;
   p_ = p;
@@ -148,18 +179,109 @@ std::int32_t Labeler::join(std::int32_t a, std::int32_t b) {
   return lo;
 }
 
-int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_capacity) {
+// The regions of the per-pixel scan, a run at a time. A run is a maximal sequence of pixels of a
+// row each of which joins its left neighbour (flags bit 0), so it is one piece of one region; its
+// pixels' joins to the row above (bits 1-3) are unions with the labels of the runs there. Every
+// region's first pixel in raster order starts a run with no join above (anything it joined would
+// come earlier), so it takes the region's smallest label, as in the per-pixel scan: the roots come
+// in the same order and the region table is chosen the same way. The per-pixel scan takes a new
+// label exactly at a run's first pixel when that pixel has no join above; that count is kept, and
+// when it passes the table (the per-pixel scan would have left pixels unlabelled) nothing is kept
+// and false is returned. Labels here are at most that count, so they fit the table.
+bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
+  Storage& s = *s_;
+  const int w = width_, h = height_;
+  const int step = p_.disparity_step_q4;
+  constexpr std::uint64_t kBit0 = 0x0101010101010101ull, kHas = kBit0 * kHasDisparity;
+  int n_pixel_labels = 0, n = 0;
+  const std::uint16_t* dn = nullptr;  // the row above when it has disparities
+  for (int y = 0; y < h; ++y) {
+    const std::uint16_t* d = disp.row(y);
+    int lo = 0, hi = w - 1;
+    nonzero_extent(d, lo, hi);
+    if (lo > hi) {
+      dn = nullptr;
+      continue;
+    }
+    std::uint8_t* f = s.flags;
+    row_flags(d, dn, f, lo, hi, w, step, kHasDisparity);
+    std::memset(f + hi + 1, 0, 16);  // ends the scans below within the row
+    std::int32_t* cur = s.run_labels[y & 1] + 1;
+    const std::int32_t* up = s.run_labels[(y & 1) ^ 1] + 1;
+    int x = lo;
+    for (;;) {
+      std::uint64_t m = load8(f + x) & kHas;  // the next pixel with a disparity starts a run
+      while (m == 0 && x + 8 <= hi) {
+        x += 8;
+        m = load8(f + x) & kHas;
+      }
+      if (m == 0) break;
+      x += first_byte(m);
+      const int x0 = x;
+      for (;;) {  // the run ends before the first pixel that does not join its left neighbour
+        const std::uint64_t stop = ~load8(f + x + 1) & kBit0;
+        if (stop != 0) {
+          x += first_byte(stop);
+          break;
+        }
+        x += 8;
+      }
+      std::int32_t l = 0, last = 0;
+      std::int64_t sd = 0;
+      for (int i = x0; i <= x; ++i) {
+        const unsigned b = f[i];
+        sd += d[i];
+        const std::int32_t nw = up[i - 1], nn = up[i], ne = up[i + 1];
+        const auto take = [&](std::int32_t nl) {
+          if (nl != last) {  // a label not joined just before
+            last = nl;
+            l = l == 0 ? nl : join(l, nl);
+          }
+        };
+        take((b & 2u) ? nw : last);
+        take((b & 4u) ? nn : last);
+        take((b & 8u) ? ne : last);
+      }
+      n_pixel_labels += (f[x0] & 14u) == 0 ? 1 : 0;
+      const int len = x - x0 + 1;
+      if (l == 0) {
+        if (n >= kMaxProvisionalLabels) return false;
+        l = ++n;
+        s.parent[l] = l;
+        s.count[l] = 0;
+        s.stats[l] = Storage::Stats{0, 0, 0, static_cast<std::int16_t>(x0), static_cast<std::int16_t>(x),
+                                    static_cast<std::int16_t>(y), static_cast<std::int16_t>(y)};
+      }
+      Storage::Stats& st = s.stats[l];
+      s.count[l] += len;
+      st.sum_u += static_cast<std::int64_t>(x0 + x) * len / 2;
+      st.sum_v += static_cast<std::int64_t>(y) * len;
+      st.sum_d += sd;
+      st.min_u = std::min<std::int16_t>(st.min_u, static_cast<std::int16_t>(x0));
+      st.max_u = std::max<std::int16_t>(st.max_u, static_cast<std::int16_t>(x));
+      st.max_v = static_cast<std::int16_t>(y);  // a label's runs come in row order
+      for (int i = x0; i <= x; ++i) cur[i] = l;
+      if (++x > hi) break;
+    }
+    dn = d;
+  }
+  if (n_pixel_labels > kMaxProvisionalLabels) return false;
+  n_labels_ = n_pixel_labels;
+  n_table_ = n;
+  return true;
+}
+
+// Pass 1 of the per-pixel scan: provisional labels per pixel, equivalences, pixel counts.
+void Labeler::label_pixels(ImageView<const std::uint16_t> disp) {
   Storage& s = *s_;
   n_labels_ = 0;
   overflow_px_ = 0;
-  dropped_regions_ = 0;
-  if (!disp.valid() || disp.width != width_ || disp.height != height_ || out_capacity <= 0) return 0;
   const int w = width_, h = height_;
   const int step = p_.disparity_step_q4;
   const auto close = [step](int a, int b) { return std::abs(a - b) <= step; };
 
-  // Pass 1: provisional labels, equivalences, pixel counts. Labels are written (and read) only
-  // within each row's extent [row_lo, row_hi] of disparities; outside it they are 0.
+  // Labels are written (and read) only within each row's extent [row_lo, row_hi] of disparities;
+  // outside it they are 0.
   for (int y = 0; y < h; ++y) {
     const std::uint16_t* d = disp.row(y);
     int lo = 0, hi = w - 1;  // the row's extent of disparities (w, -1 when none)
@@ -177,10 +299,7 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
     // order as below, so labels, table and regions are the same.
     if (overflow_px_ == 0 && n_labels_ + (hi - lo + 1) <= kMaxProvisionalLabels) {
       std::uint8_t* f = s.flags;
-      const int a = std::max(lo + 1, 1), b = std::min(hi, w - 2);
-      for (int x = lo; x <= hi && x < a; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step));
-      if (a <= b) flags_inner(d, dn, f, a, b, lo, w, step);
-      for (int x = std::max(a, b + 1); x <= hi; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step));
+      row_flags(d, dn, f, lo, hi, w, step, 0);
       for (int x = lo; x <= hi; ++x) {
         if (d[x] == 0) {
           lab[x] = 0;
@@ -250,13 +369,13 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
     }
   }
 
-  // Resolve: counts to roots (parent[l] <= l, so roots are final after one pass), pick regions.
-  for (std::int32_t l = n_labels_; l >= 1; --l) {
-    const std::int32_t r = find(l);
-    if (r != l) s.count[r] += s.count[l];
-  }
+  n_table_ = n_labels_;
+}
+
+int Labeler::select_regions(Region* out, int out_capacity) {
+  Storage& s = *s_;
   int n_out = 0;
-  for (std::int32_t l = 1; l <= n_labels_; ++l) {
+  for (std::int32_t l = 1; l <= n_table_; ++l) {
     s.region_of[l] = -1;
     if (s.parent[l] != l || s.count[l] < p_.min_fragment_px) continue;
     int slot = n_out;
@@ -274,46 +393,93 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
     s.region_of[l] = slot;
     s.root_of_region[slot] = l;
   }
-  for (std::int32_t l = 1; l <= n_labels_; ++l)
-    if (s.parent[l] != l) s.region_of[l] = s.region_of[s.parent[l]];  // parent is already a root here
   for (int i = 0; i < n_out; ++i) {
     s.sum_u[i] = s.sum_v[i] = s.sum_d[i] = 0;
     out[i] = Region{};
-    out[i].min_u = static_cast<std::int16_t>(w);
-    out[i].min_v = static_cast<std::int16_t>(h);
+    out[i].min_u = static_cast<std::int16_t>(width_);
+    out[i].min_v = static_cast<std::int16_t>(height_);
     out[i].max_u = out[i].max_v = -1;
   }
+  return n_out;
+}
+
+int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_capacity) {
+  Storage& s = *s_;
+  n_labels_ = n_table_ = 0;
+  overflow_px_ = 0;
+  dropped_regions_ = 0;
+  if (!disp.valid() || disp.width != width_ || disp.height != height_ || out_capacity <= 0) return 0;
+  const int w = width_, h = height_;
+  const bool runs = label_runs(disp);
+  if (!runs) label_pixels(disp);
+
+  // Resolve: counts (and the run scan's sums and boxes) to roots (parent[l] <= l, so roots are
+  // final after one pass), pick regions.
+  for (std::int32_t l = n_table_; l >= 1; --l) {
+    const std::int32_t r = find(l);
+    if (r == l) continue;
+    s.count[r] += s.count[l];
+    if (!runs) continue;
+    Storage::Stats& a = s.stats[r];
+    const Storage::Stats& b = s.stats[l];
+    a.sum_u += b.sum_u;
+    a.sum_v += b.sum_v;
+    a.sum_d += b.sum_d;
+    a.min_u = std::min(a.min_u, b.min_u);
+    a.max_u = std::max(a.max_u, b.max_u);
+    a.min_v = std::min(a.min_v, b.min_v);
+    a.max_v = std::max(a.max_v, b.max_v);
+  }
+  const int n_out = select_regions(out, out_capacity);
   if (n_out == 0) return 0;
 
-  // Pass 2: statistics per region.
-  for (int y = 0; y < h; ++y) {
-    const std::uint16_t* d = disp.row(y);
-    const std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = s.row_lo[y]; x <= s.row_hi[y]; ++x) {
-      const std::int32_t l = lab[x];
-      if (l == 0) {  // no disparity means no label: skip four such pixels at a time
-        for (std::uint64_t v = 0; x + 4 <= s.row_hi[y]; x += 4) {
-          std::memcpy(&v, d + x + 1, sizeof v);
-          if (v != 0) break;
+  if (runs) {
+    for (int i = 0; i < n_out; ++i) {
+      const std::int32_t r = s.root_of_region[i];
+      const Storage::Stats& st = s.stats[r];
+      Region& g = out[i];
+      g.n_px = s.count[r];
+      s.sum_u[i] = st.sum_u;
+      s.sum_v[i] = st.sum_v;
+      s.sum_d[i] = st.sum_d;
+      g.min_u = st.min_u;
+      g.max_u = st.max_u;
+      g.min_v = st.min_v;
+      g.max_v = st.max_v;
+    }
+  } else {
+    for (std::int32_t l = 1; l <= n_table_; ++l)
+      if (s.parent[l] != l) s.region_of[l] = s.region_of[s.parent[l]];  // parent is already a root here
+    // Pass 2: statistics per region.
+    for (int y = 0; y < h; ++y) {
+      const std::uint16_t* d = disp.row(y);
+      const std::int32_t* lab = s.labels + static_cast<std::ptrdiff_t>(y) * w;
+      for (int x = s.row_lo[y]; x <= s.row_hi[y]; ++x) {
+        const std::int32_t l = lab[x];
+        if (l == 0) {  // no disparity means no label: skip four such pixels at a time
+          for (std::uint64_t v = 0; x + 4 <= s.row_hi[y]; x += 4) {
+            std::memcpy(&v, d + x + 1, sizeof v);
+            if (v != 0) break;
+          }
+          continue;
         }
-        continue;
+        const int r = s.region_of[l];
+        if (r < 0) continue;
+        // A run of pixels with the same label is added at once (same sums, fewer memory updates).
+        const int x0 = x;
+        std::int64_t sd = d[x];
+        while (x < s.row_hi[y] && lab[x + 1] == l) sd += d[++x];
+        const int n = x - x0 + 1;
+        Region& g = out[r];
+        g.n_px += n;
+        s.sum_u[r] += static_cast<std::int64_t>(x0 + x) * n / 2;
+        s.sum_v[r] += static_cast<std::int64_t>(y) * n;
+        s.sum_d[r] += sd;
+        g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x0));
+        g.max_u = std::max<std::int16_t>(g.max_u, static_cast<std::int16_t>(x));
+        g.min_v = std::min<std::int16_t>(g.min_v, static_cast<std::int16_t>(y));
+        g.max_v = std::max<std::int16_t>(g.max_v, static_cast<std::int16_t>(y));
       }
-      const int r = s.region_of[l];
-      if (r < 0) continue;
-      // A run of pixels with the same label is added at once (same sums, fewer memory updates).
-      const int x0 = x;
-      std::int64_t sd = d[x];
-      while (x < s.row_hi[y] && lab[x + 1] == l) sd += d[++x];
-      const int n = x - x0 + 1;
-      Region& g = out[r];
-      g.n_px += n;
-      s.sum_u[r] += static_cast<std::int64_t>(x0 + x) * n / 2;
-      s.sum_v[r] += static_cast<std::int64_t>(y) * n;
-      s.sum_d[r] += sd;
-      g.min_u = std::min<std::int16_t>(g.min_u, static_cast<std::int16_t>(x0));
-      g.max_u = std::max<std::int16_t>(g.max_u, static_cast<std::int16_t>(x));
-      g.min_v = std::min<std::int16_t>(g.min_v, static_cast<std::int16_t>(y));
-      g.max_v = std::max<std::int16_t>(g.max_v, static_cast<std::int16_t>(y));
     }
   }
   for (int i = 0; i < n_out; ++i) {

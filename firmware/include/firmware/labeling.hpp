@@ -100,12 +100,18 @@ class Labeler {
  private:
   std::int32_t find(std::int32_t a);
   std::int32_t join(std::int32_t a, std::int32_t b);
+  // Two ways to the same regions: whole runs of joined pixels at a time (false when the per-pixel
+  // scan would have filled the label table: then nothing is written), and the per-pixel scan.
+  bool label_runs(ImageView<const std::uint16_t> disparity_q4);
+  void label_pixels(ImageView<const std::uint16_t> disparity_q4);
+  int select_regions(Region* out, int out_capacity);
 
   struct Storage;
   std::unique_ptr<Storage> s_;
   LabelParams p_;
   int width_ = 0, height_ = 0;
-  int n_labels_ = 0;
+  int n_labels_ = 0;  // provisional labels of the per-pixel scan (also when runs were labelled)
+  int n_table_ = 0;   // entries of the label table in use
   std::uint32_t overflow_px_ = 0, dropped_regions_ = 0;
 };
 
