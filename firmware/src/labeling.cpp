@@ -232,15 +232,20 @@ bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
         const unsigned b = f[i];
         sd += d[i];
         const std::int32_t nw = up[i - 1], nn = up[i], ne = up[i + 1];
-        const auto take = [&](std::int32_t nl) {
-          if (nl != last) {  // a label not joined just before
+        // Each neighbour above that this pixel joins, or else `last` (branch-free: which
+        // neighbours join changes from pixel to pixel in speckled disparities), is united with l
+        // when it is not the label united just before.
+        const auto take = [&](std::int32_t nl, unsigned bit) {
+          const std::int32_t m = -static_cast<std::int32_t>((b >> bit) & 1u);
+          nl = last ^ ((nl ^ last) & m);
+          if (nl != last) {
             last = nl;
             l = l == 0 ? nl : join(l, nl);
           }
         };
-        take((b & 2u) ? nw : last);
-        take((b & 4u) ? nn : last);
-        take((b & 8u) ? ne : last);
+        take(nw, 1);
+        take(nn, 2);
+        take(ne, 3);
       }
       n_pixel_labels += (f[x0] & 14u) == 0 ? 1 : 0;
       const int len = x - x0 + 1;
