@@ -137,7 +137,7 @@ struct Labeler::Storage {
     std::int16_t min_u, max_u, min_v, max_v;
   };
   Stats stats[kMaxProvisionalLabels + 1];
-  std::int32_t run_labels[2][hc::cap::kMaxWidth + 2];    // run scan: label at x + 1 of rows y and y - 1
+  std::int32_t run_labels[2][hc::cap::kMaxWidth + 16];   // run scan: label at x + 1 of rows y and y - 1 (+ 8 past)
   std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
   std::int32_t root_of_region[hc::cap::kMaxRegions];
   std::int16_t row_lo[hc::cap::kMaxHeight], row_hi[hc::cap::kMaxHeight];  // x extent of each row's disparities
@@ -226,26 +226,32 @@ bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
         }
         x += 8;
       }
+      // Eight pixels at a time, those past the run masked out (no exit branch per run length).
       std::int32_t l = 0, last = 0;
       std::int64_t sd = 0;
-      for (int i = x0; i <= x; ++i) {
-        const unsigned b = f[i];
-        sd += d[i];
-        const std::int32_t nw = up[i - 1], nn = up[i], ne = up[i + 1];
-        // Each neighbour above that this pixel joins, or else `last` (branch-free: which
-        // neighbours join changes from pixel to pixel in speckled disparities), is united with l
-        // when it is not the label united just before.
-        const auto take = [&](std::int32_t nl, unsigned bit) {
-          const std::int32_t m = -static_cast<std::int32_t>((b >> bit) & 1u);
-          nl = last ^ ((nl ^ last) & m);
-          if (nl != last) {
-            last = nl;
-            l = l == 0 ? nl : join(l, nl);
-          }
-        };
-        take(nw, 1);
-        take(nn, 2);
-        take(ne, 3);
+      for (int c = x0; c <= x; c += 8) {
+        const int left = x - c;  // pixels of the run after c
+#pragma GCC unroll 8
+        for (int k = 0; k < 8; ++k) {
+          const std::int32_t live = -static_cast<std::int32_t>(k <= left);
+          const unsigned b = f[c + k] & static_cast<unsigned>(live);
+          sd += d[std::min(c + k, x)] & live;
+          const std::int32_t nw = up[c + k - 1], nn = up[c + k], ne = up[c + k + 1];
+          // Each neighbour above that this pixel joins, or else `last` (branch-free: which
+          // neighbours join changes from pixel to pixel in speckled disparities), is united with
+          // l when it is not the label united just before.
+          const auto take = [&](std::int32_t nl, unsigned bit) {
+            const std::int32_t m = -static_cast<std::int32_t>((b >> bit) & 1u);
+            nl = last ^ ((nl ^ last) & m);
+            if (nl != last) {
+              last = nl;
+              l = l == 0 ? nl : join(l, nl);
+            }
+          };
+          take(nw, 1);
+          take(nn, 2);
+          take(ne, 3);
+        }
       }
       n_pixel_labels += (f[x0] & 14u) == 0 ? 1 : 0;
       const int len = x - x0 + 1;
@@ -265,7 +271,8 @@ bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
       st.min_u = std::min<std::int16_t>(st.min_u, static_cast<std::int16_t>(x0));
       st.max_u = std::max<std::int16_t>(st.max_u, static_cast<std::int16_t>(x));
       st.max_v = static_cast<std::int16_t>(y);  // a label's runs come in row order
-      for (int i = x0; i <= x; ++i) cur[i] = l;
+      for (int c = x0; c <= x; c += 8)  // the pixels past the run are written again by the runs there
+        for (int k = 0; k < 8; ++k) cur[c + k] = l;
       if (++x > hi) break;
     }
     dn = d;
