@@ -134,6 +134,14 @@ void ShadowDetector::apply(ImageView<const std::uint8_t> frame, ImageView<const 
     s.fg_lo[y] = static_cast<std::int16_t>(lo);
     s.fg_hi[y] = static_cast<std::int16_t>(hi);
     std::fill(rat, rat + w, kNoRatio);
+    if (y + 1 < h) {  // the next row's samples are read next: fetch them while this row computes
+      const std::uint8_t* in1 = frame.row(y + 1);
+      const std::uint8_t* bg1 = background.row(y + 1);
+      for (int i = 0; i < w * C; i += 64) {
+        __builtin_prefetch(in1 + i);
+        __builtin_prefetch(bg1 + i);
+      }
+    }
     if (hi < lo) return;
     const auto ratio = [&](int si, int sb) {
       const std::uint32_t r = sb == 0 ? 0xFFFEu : std::min<std::uint32_t>((si * recip[sb] + 128) >> 8, 0xFFFEu);
