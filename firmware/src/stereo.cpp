@@ -46,6 +46,7 @@ struct StereoMatcher::State {
   int rstride = 0;      // reversed right census row: w + dp elements
   StereoParams p;
   bool ham_v4 = false;  // 512-bit Hamming kernel: the CPU has it (x86-64-v4) and nb is even
+  bool ham_bitalg = false;  // ... with the CPU's 16-bit popcount (AVX512-BITALG), any nb
   std::unique_ptr<std::uint16_t[]> census_l;   // h rows of w
   std::unique_ptr<std::uint16_t[]> census_rr;  // h rows of (w + dp): right census reversed, [w - 1 - xr]; 0 for xr < 0
   std::unique_ptr<std::uint16_t[]> census_tmp; // w: one right row before reversing
@@ -96,6 +97,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->nw = (width + kWordBits - 1) / kWordBits;
   s->rstride = width + s->dp;
   s->ham_v4 = hc_cpu_has_v4() && s->nb % 2 == 0;
+  s->ham_bitalg = hc_cpu_has_bitalg();
   const std::size_t wd = static_cast<std::size_t>(width) * s->dp;
   const std::size_t wpd = static_cast<std::size_t>(width) + s->dp;
   const std::size_t masks = static_cast<std::size_t>(height) * s->nw;
@@ -329,7 +331,9 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     std::int16_t* out = s.hrow(yy);
     const std::uint16_t* cl = s.cl(yy);
     const std::uint16_t* rr = s.crr(yy) + (w - 1);
-    if (s.ham_v4)
+    if (s.ham_bitalg)
+      for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols_bitalg(cl, rr, out, a, b, s.nb); });
+    else if (s.ham_v4)
       for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols_v4(cl, rr, out, a, b, s.nb); });
     else
       for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols(cl, rr, out, a, b, s.nb); });

@@ -263,10 +263,45 @@ HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16
     }
   }
 }
+// The same with vpopcntw (x86-64-v4 + AVX512-BITALG), 512-bit vectors. NB > 0: blocks known
+// at compile time (no loop remainder per pixel); NB == 0: nb blocks at run time.
+template <int NB>
+HC_INL void hamming_bitalg_impl(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
+                                std::int16_t* __restrict out, int a, int b, int nb) {
+  const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(NB > 0 ? NB : nb) * kLanes;
+  for (int x = a; x <= b; ++x) {
+    const std::uint16_t c = cl[x];
+    const std::uint16_t* __restrict p = rr - x;
+    std::int16_t* __restrict o = out + x * dp;
+    for (std::ptrdiff_t i = 0; i < dp; ++i)
+      o[i] = static_cast<std::int16_t>(__builtin_popcount(static_cast<std::uint16_t>(p[i] ^ c)));
+  }
+}
+#define HC_BITALG __attribute__((target("arch=x86-64-v4,avx512bitalg,prefer-vector-width=512"), noinline))
+HC_BITALG void hamming_bitalg_4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b) {
+  hamming_bitalg_impl<4>(cl, rr, out, a, b, 4);
+}
+HC_BITALG void hamming_bitalg_2(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b) {
+  hamming_bitalg_impl<2>(cl, rr, out, a, b, 2);
+}
+HC_BITALG void hamming_bitalg_n(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b,
+                                int nb) {
+  hamming_bitalg_impl<0>(cl, rr, out, a, b, nb);
+}
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
+  if (nb == 4) return hamming_bitalg_4(cl, rr, out, a, b);
+  if (nb == 2) return hamming_bitalg_2(cl, rr, out, a, b);
+  hamming_bitalg_n(cl, rr, out, a, b, nb);
+}
+bool hc_cpu_has_bitalg() { return hc_cpu_has_v4() && __builtin_cpu_supports("avx512bitalg"); }
 #else
 void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
   hamming_cols(cl, rr, out, a, b, nb);
 }
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
+  hamming_cols(cl, rr, out, a, b, nb);
+}
+bool hc_cpu_has_bitalg() { return false; }
 #endif
 
 HC_VEC int census_span(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,

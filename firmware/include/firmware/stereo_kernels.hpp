@@ -13,6 +13,9 @@ inline constexpr std::int16_t kInvalidCost = 0x7FFF;  // aggregated cost of a di
 void hamming_cols(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
 // The same for an even nb with 512-bit vectors: call only where hc_cpu_has_v4() (front_vec.hpp).
 void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
+// The same with the CPU's 16-bit popcount (AVX512-BITALG): call only where hc_cpu_has_bitalg().
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
+bool hc_cpu_has_bitalg();
 // Sparse census of pixels x0 .. x0 + n - 1 of a row (centre row c, rows r0..r3 at offsets -3, -1, 1,
 // 3; all at least 3 pixels from the image border) in blocks of 32; returns how many were done
 // (a multiple of 32: the caller does the rest). Bit 4 i + j: row i, column offset {-3, -1, 1, 3}[j].
