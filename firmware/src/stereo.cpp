@@ -50,7 +50,7 @@ struct StereoMatcher::State {
   std::unique_ptr<std::uint16_t[]> census_l;   // h rows of w
   std::unique_ptr<std::uint16_t[]> census_rr;  // h rows of (w + dp): right census reversed, [w - 1 - xr]; 0 for xr < 0
   std::unique_ptr<std::uint16_t[]> census_tmp; // w: one right row before reversing
-  std::unique_ptr<std::int16_t[]> hring;       // (2r + 2) rows of w * dp: Hamming costs, [x * dp + d]
+  std::unique_ptr<std::uint8_t[]> hring;       // (2r + 2) rows of w * dp: Hamming costs (<= 16), [x * dp + d]
   std::unique_ptr<std::int16_t[]> colsum;      // w * dp: window column sums of the current row
   std::unique_ptr<int[]> colsum_row;           // w: row the column sum of x belongs to (-2 none)
   std::unique_ptr<std::uint64_t[]> fgbits;     // h rows of nw: the row's matchable left foreground
@@ -69,7 +69,7 @@ struct StereoMatcher::State {
 
   std::uint16_t* cl(int y) { return census_l.get() + static_cast<std::ptrdiff_t>(y) * w; }
   std::uint16_t* crr(int y) { return census_rr.get() + static_cast<std::ptrdiff_t>(y) * rstride; }
-  std::int16_t* hrow(int y) { return hring.get() + static_cast<std::ptrdiff_t>(y % (2 * r + 2)) * w * dp; }
+  std::uint8_t* hrow(int y) { return hring.get() + static_cast<std::ptrdiff_t>(y % (2 * r + 2)) * w * dp; }
   std::uint64_t* fg_row(int y) { return fgbits.get() + static_cast<std::ptrdiff_t>(y) * nw; }
   std::uint64_t* need_row(int y) { return need.get() + static_cast<std::ptrdiff_t>(y) * nw; }
   std::uint64_t* vneed_row(int y) { return vneed.get() + static_cast<std::ptrdiff_t>(y) * nw; }
@@ -104,7 +104,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->census_l.reset(new (std::nothrow) std::uint16_t[static_cast<std::size_t>(height) * width]());
   s->census_rr.reset(new (std::nothrow) std::uint16_t[static_cast<std::size_t>(height) * s->rstride]());
   s->census_tmp.reset(new (std::nothrow) std::uint16_t[width]());
-  s->hring.reset(new (std::nothrow) std::int16_t[wd * (2 * s->r + 2)]());
+  s->hring.reset(new (std::nothrow) std::uint8_t[wd * (2 * s->r + 2)]());
   s->colsum.reset(new (std::nothrow) std::int16_t[wd]());
   s->colsum_row.reset(new (std::nothrow) int[width]);
   s->fgbits.reset(new (std::nothrow) std::uint64_t[masks]());
@@ -328,7 +328,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   }
 
   const auto hamming = [&](int yy) {
-    std::int16_t* out = s.hrow(yy);
+    std::uint8_t* out = s.hrow(yy);
     const std::uint16_t* cl = s.cl(yy);
     const std::uint16_t* rr = s.crr(yy) + (w - 1);
     if (s.ham_bitalg)
@@ -348,7 +348,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   std::int16_t* rd = s.rbest_d.get() + (w - 1);
   std::uint16_t* rk = s.rbest_key.get() + (w - 1);
   const bool keys = uses_keys(s.nb);
-  const std::int16_t* hrows[2 * kMaxBlockRadius + 1];
+  const std::uint8_t* hrows[2 * kMaxBlockRadius + 1];
 
   SpanArgs a;
   a.col = s.colsum.get();
@@ -372,8 +372,8 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
 
     // 3. Column sums: moved down from y - 1 where valid, else summed afresh over the ring.
     for (int k = 0; k < 2 * r + 1; ++k) hrows[k] = s.hrow(y - r + k);
-    const std::int16_t* h_in = s.hrow(y + r);
-    const std::int16_t* h_out = s.hrow(y - r - 1 + 2 * r + 2);  // (y - r - 1) mod ring, kept non-negative
+    const std::uint8_t* h_in = s.hrow(y + r);
+    const std::uint8_t* h_out = s.hrow(y - r - 1 + 2 * r + 2);  // (y - r - 1) mod ring, kept non-negative
     int* crow = s.colsum_row.get();
     for_each_run(s.need_row(y), nw, [&](int ra, int rb) {
       for (int x = ra; x <= rb;) {

@@ -223,20 +223,21 @@ HC_VEC void span_n(const SpanArgs& a, int nb) { span_impl<0>(a, nb); }
 
 }  // namespace
 
-HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr, std::int16_t* __restrict out,
+HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr, std::uint8_t* __restrict out,
                          int a, int b, int nb) {
   const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(nb) * kLanes;
   for (int x = a; x <= b; ++x) {
     const VecU16 c = VecU16{} + cl[x];
     const std::uint16_t* p = rr - x;
-    std::int16_t* o = out + x * dp;
+    std::uint8_t* o = out + x * dp;
     for (int k = 0; k < nb; ++k) {
       VecU16 v = load(p + k * kLanes) ^ c;
       v = v - ((v >> 1) & 0x5555);
       v = (v & 0x3333) + ((v >> 2) & 0x3333);
       v = (v + (v >> 4)) & 0x0F0F;
       v = (v + (v >> 8)) & 0x1F;
-      store(o + k * kLanes, reinterpret_cast<VecI16>(v));
+      const VecU8 v8 = __builtin_convertvector(v, VecU8);
+      std::memcpy(o + k * kLanes, &v8, sizeof v8);
     }
   }
 }
@@ -244,13 +245,14 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
 #if HC_HAVE_V4
 // The same with 32 lanes (two blocks) per step; nb even.
 HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
-                           std::int16_t* __restrict out, int a, int b, int nb) {
+                           std::uint8_t* __restrict out, int a, int b, int nb) {
   typedef std::uint16_t VecU16x32 __attribute__((vector_size(64)));
+  typedef std::uint8_t VecU8x32 __attribute__((vector_size(32)));
   const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(nb) * kLanes;
   for (int x = a; x <= b; ++x) {
     const VecU16x32 c = VecU16x32{} + cl[x];
     const std::uint16_t* p = rr - x;
-    std::int16_t* o = out + x * dp;
+    std::uint8_t* o = out + x * dp;
     for (int k = 0; k < nb; k += 2) {
       VecU16x32 v;
       std::memcpy(&v, p + k * kLanes, sizeof v);
@@ -259,7 +261,8 @@ HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16
       v = (v & 0x3333) + ((v >> 2) & 0x3333);
       v = (v + (v >> 4)) & 0x0F0F;
       v = (v + (v >> 8)) & 0x1F;
-      std::memcpy(o + k * kLanes, &v, sizeof v);
+      const VecU8x32 v8 = __builtin_convertvector(v, VecU8x32);
+      std::memcpy(o + k * kLanes, &v8, sizeof v8);
     }
   }
 }
@@ -267,38 +270,43 @@ HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16
 // at compile time (no loop remainder per pixel); NB == 0: nb blocks at run time.
 template <int NB>
 HC_INL void hamming_bitalg_impl(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
-                                std::int16_t* __restrict out, int a, int b, int nb) {
+                                std::uint8_t* __restrict out, int a, int b, int nb) {
   const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(NB > 0 ? NB : nb) * kLanes;
   for (int x = a; x <= b; ++x) {
     const std::uint16_t c = cl[x];
     const std::uint16_t* __restrict p = rr - x;
-    std::int16_t* __restrict o = out + x * dp;
+    std::uint8_t* __restrict o = out + x * dp;
+    alignas(64) std::uint16_t t[(NB > 0 ? NB : kMaxBlocks) * kLanes];  // 16-bit counts vectorise (vpopcntw)
     for (std::ptrdiff_t i = 0; i < dp; ++i)
-      o[i] = static_cast<std::int16_t>(__builtin_popcount(static_cast<std::uint16_t>(p[i] ^ c)));
+      t[i] = static_cast<std::uint16_t>(__builtin_popcount(static_cast<std::uint16_t>(p[i] ^ c)));
+    for (std::ptrdiff_t i = 0; i < dp; i += kLanes) {
+      const VecU8 v8 = __builtin_convertvector(load(t + i), VecU8);
+      std::memcpy(o + i, &v8, sizeof v8);
+    }
   }
 }
 #define HC_BITALG __attribute__((target("arch=x86-64-v4,avx512bitalg,prefer-vector-width=512"), noinline))
-HC_BITALG void hamming_bitalg_4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b) {
+HC_BITALG void hamming_bitalg_4(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b) {
   hamming_bitalg_impl<4>(cl, rr, out, a, b, 4);
 }
-HC_BITALG void hamming_bitalg_2(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b) {
+HC_BITALG void hamming_bitalg_2(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b) {
   hamming_bitalg_impl<2>(cl, rr, out, a, b, 2);
 }
-HC_BITALG void hamming_bitalg_n(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b,
+HC_BITALG void hamming_bitalg_n(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b,
                                 int nb) {
   hamming_bitalg_impl<0>(cl, rr, out, a, b, nb);
 }
-void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
   if (nb == 4) return hamming_bitalg_4(cl, rr, out, a, b);
   if (nb == 2) return hamming_bitalg_2(cl, rr, out, a, b);
   hamming_bitalg_n(cl, rr, out, a, b, nb);
 }
 bool hc_cpu_has_bitalg() { return hc_cpu_has_v4() && __builtin_cpu_supports("avx512bitalg"); }
 #else
-void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
+void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
   hamming_cols(cl, rr, out, a, b, nb);
 }
-void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
   hamming_cols(cl, rr, out, a, b, nb);
 }
 bool hc_cpu_has_bitalg() { return false; }
@@ -366,17 +374,17 @@ HC_VEC void reverse_copy(const std::uint16_t* __restrict src, std::uint16_t* __r
   for (; i < n; ++i) dst[-i] = src[i];
 }
 
-HC_VEC void col_slide(std::int16_t* __restrict col, const std::int16_t* __restrict in, const std::int16_t* __restrict out,
+HC_VEC void col_slide(std::int16_t* __restrict col, const std::uint8_t* __restrict in, const std::uint8_t* __restrict out,
                       std::ptrdiff_t n) {
   for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = static_cast<std::int16_t>(col[i] + in[i] - out[i]);
 }
 
-HC_VEC void col_fresh(std::int16_t* __restrict col, const std::int16_t* const* rows, int n_rows, std::ptrdiff_t off,
+HC_VEC void col_fresh(std::int16_t* __restrict col, const std::uint8_t* const* rows, int n_rows, std::ptrdiff_t off,
                       std::ptrdiff_t n) {
-  const std::int16_t* __restrict r0 = rows[0] + off;
+  const std::uint8_t* __restrict r0 = rows[0] + off;
   for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = r0[i];
   for (int k = 1; k < n_rows; ++k) {
-    const std::int16_t* __restrict rk = rows[k] + off;
+    const std::uint8_t* __restrict rk = rows[k] + off;
     for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = static_cast<std::int16_t>(col[i] + rk[i]);
   }
 }

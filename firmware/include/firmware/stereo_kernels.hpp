@@ -10,11 +10,12 @@ inline constexpr std::int16_t kInvalidCost = 0x7FFF;  // aggregated cost of a di
 
 // out[x * nb * kLanes + d] = popcount(cl[x] ^ rr[-x + d]) for x in [a, b], d < nb * kLanes
 // (rr[-xr] is the right census at xr: the reversed row makes a pixel's candidates contiguous).
-void hamming_cols(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
+// A cost is at most 16: one byte (the ring of cost rows is half the size, so it stays in cache).
+void hamming_cols(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb);
 // The same for an even nb with 512-bit vectors: call only where hc_cpu_has_v4() (front_vec.hpp).
-void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
+void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb);
 // The same with the CPU's 16-bit popcount (AVX512-BITALG): call only where hc_cpu_has_bitalg().
-void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb);
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb);
 bool hc_cpu_has_bitalg();
 // Sparse census of pixels x0 .. x0 + n - 1 of a row (centre row c, rows r0..r3 at offsets -3, -1, 1,
 // 3; all at least 3 pixels from the image border) in blocks of 32; returns how many were done
@@ -27,9 +28,9 @@ void right_candidates(const std::uint8_t* rm, std::int16_t* rinv, int xr0, int x
 // dst[-i] = src[i], i < n (the right census row reversed).
 void reverse_copy(const std::uint16_t* src, std::uint16_t* dst, int n);
 // col[i] += in[i] - out[i], i < n.
-void col_slide(std::int16_t* col, const std::int16_t* in, const std::int16_t* out, std::ptrdiff_t n);
+void col_slide(std::int16_t* col, const std::uint8_t* in, const std::uint8_t* out, std::ptrdiff_t n);
 // col[i] = sum over k < n_rows of rows[k][off + i], i < n.
-void col_fresh(std::int16_t* col, const std::int16_t* const* rows, int n_rows, std::ptrdiff_t off, std::ptrdiff_t n);
+void col_fresh(std::int16_t* col, const std::uint8_t* const* rows, int n_rows, std::ptrdiff_t off, std::ptrdiff_t n);
 
 // One foreground span [x0, x1] of a row: window sums slide along x over the column sums; each
 // left-foreground pixel gets winner, best non-adjacent cost, uniqueness, sub-pixel (out[x], 0 when
