@@ -441,7 +441,9 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
           int right_best = key_disparity(rk[-xr]);
           if (right_best == -2 && best >= 0) [[unlikely]]
             right_best = exact_right_best(xr);
-          out[x] = std::abs(right_best - best) > lr_tol ? std::uint16_t{0} : out[x];
+          // Masked, not a branch (rejections are data-dependent).
+          const int keep = -static_cast<int>(std::abs(right_best - best) <= lr_tol);
+          out[x] = static_cast<std::uint16_t>(out[x] & keep);
         }
     } else {
       for (int k = 0; k < n_runs; ++k)
