@@ -92,6 +92,34 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
   VecI16 sum[kCap] = {}, wc[kCap] = {}, wd[kCap] = {}, lane_d[kCap] = {};
   VecU16 wk[kCap] = {};
   alignas(32) std::int16_t costs[kCap * kLanes];
+  // The tail of a pixel (uniqueness, sub-pixel, output) from its winner, costs and second best.
+  // For pixels whose keys were exact it runs kLag pixels later, from costs kept in a ring: the
+  // next pixels' vector work then does not wait behind this pixel's chain of scalar steps
+  // (winner -> cost loads -> division -> output).
+  const auto finish = [&a](int x, int best, int c0, int sc, const std::int16_t* cost) {
+    if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
+      a.bd[x] = -1;
+      return;
+    }
+    int q4 = best * 16;
+    if (best > 0 && best < a.nd - 1) {
+      const int cm = cost[best - 1], cp = cost[best + 1];
+      if (cm != kInvalidCost && cp != kInvalidCost) {
+        const int den = cm - 2 * c0 + cp;
+        const int num = 8 * (cm - cp);
+        if (den > 0) q4 += std::clamp((num + (num >= 0 ? den / 2 : -den / 2)) / den, -8, 8);
+      }
+    }
+    a.out[x] = static_cast<std::uint16_t>(best == 0 ? 0 : std::max(q4, 1));
+    a.bd[x] = static_cast<std::int16_t>(best);
+  };
+  constexpr int kLag = 4;  // a power of two
+  struct Pending {
+    int x, best, c0, sc;
+  };
+  alignas(32) std::int16_t ring[kKeys ? kLag : 1][kCap * kLanes];
+  Pending pending[kKeys ? kLag : 1];
+  int n_seen = 0, n_pending = 0;  // pixels deferred so far, of them not yet finished
   for (int k = 0; k < nb; ++k) {
     lane_d[k] = lanes_from(k * kLanes);
     // Right-to-left window: lane d of block k is right pixel xr = x - k * kLanes - d.
@@ -157,6 +185,19 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       const int ks = hmin(vs)[0];
       sc = ks >> kKeyDispBits;
       exact = c0 < kKeyCostCap && sc < kKeyCostCap;
+      if (exact) {
+        const int slot = n_seen & (kLag - 1);
+        if (n_pending == kLag) {  // the oldest pending pixel has this slot
+          const Pending& o = pending[slot];
+          finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+          --n_pending;
+        }
+        for (int k = 0; k < nb; ++k) store(ring[slot] + k * kLanes, m[k]);
+        pending[slot] = Pending{x, best, c0, sc};
+        ++n_seen;
+        ++n_pending;
+        continue;
+      }
     } else {
       for (int k = 0; k < nb; ++k) {
         m[k] = sum[k] | load(a.rinv - x + k * kLanes);
@@ -188,23 +229,15 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       }
       sc = hmin(vs)[0];
     }
-    if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
-      a.bd[x] = -1;
-      continue;
-    }
-    int q4 = best * 16;
-    if (best > 0 && best < a.nd - 1) {
-      for (int k = 0; k < nb; ++k) store(costs + k * kLanes, m[k]);
-      const int cm = costs[best - 1], cp = costs[best + 1];
-      if (cm != kInvalidCost && cp != kInvalidCost) {
-        const int den = cm - 2 * c0 + cp;
-        const int num = 8 * (cm - cp);
-        if (den > 0) q4 += std::clamp((num + (num >= 0 ? den / 2 : -den / 2)) / den, -8, 8);
-      }
-    }
-    a.out[x] = static_cast<std::uint16_t>(best == 0 ? 0 : std::max(q4, 1));
-    a.bd[x] = static_cast<std::int16_t>(best);
+    for (int k = 0; k < nb; ++k) store(costs + k * kLanes, m[k]);
+    finish(x, best, c0, sc, costs);
   }
+  if constexpr (kKeys)
+    for (; n_pending > 0; --n_pending) {
+      const int slot = (n_seen - n_pending) & (kLag - 1);
+      const Pending& o = pending[slot];
+      finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+    }
   for (int k = 0; k < nb; ++k) {
     if constexpr (kKeys) {
       store(a.rk - x1 + k * kLanes, wk[k]);
