@@ -81,6 +81,16 @@ void row_flags(const std::uint16_t* d, const std::uint16_t* dn, std::uint8_t* f,
   if (a <= b) flags_inner(d, dn, f, a, b, lo, w, step, nz);
   for (int x = std::max(a, b + 1); x <= hi; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step, nz));
 }
+typedef std::int32_t VecI32x8 __attribute__((vector_size(32)));
+typedef std::uint8_t VecU8x8 __attribute__((vector_size(8)));
+inline __attribute__((always_inline)) VecI32x8 vmax8(VecI32x8 a, VecI32x8 b) { return a > b ? a : b; }
+// The largest of eight lanes.
+inline __attribute__((always_inline)) std::int32_t hmax8(VecI32x8 v) {
+  v = vmax8(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3));
+  v = vmax8(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5));
+  v = vmax8(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6));
+  return v[0];
+}
 inline std::uint64_t load8(const std::uint8_t* p) {
   std::uint64_t v;
   std::memcpy(&v, p, sizeof v);
@@ -188,7 +198,7 @@ std::int32_t Labeler::join(std::int32_t a, std::int32_t b) {
 // label exactly at a run's first pixel when that pixel has no join above; that count is kept, and
 // when it passes the table (the per-pixel scan would have left pixels unlabelled) nothing is kept
 // and false is returned. Labels here are at most that count, so they fit the table.
-bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
+HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
   Storage& s = *s_;
   const int w = width_, h = height_;
   const int step = p_.disparity_step_q4;
@@ -229,28 +239,40 @@ bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
       // Eight pixels at a time, those past the run masked out (no exit branch per run length).
       std::int32_t l = 0, last = 0;
       std::int64_t sd = 0;
+      // A label joined from above is united with l when it is not the label united just before.
+      const auto take = [&](std::int32_t nl) {
+        if (nl != last) {
+          last = nl;
+          l = l == 0 ? nl : join(l, nl);
+        }
+      };
       for (int c = x0; c <= x; c += 8) {
         const int left = x - c;  // pixels of the run after c
 #pragma GCC unroll 8
-        for (int k = 0; k < 8; ++k) {
-          const std::int32_t live = -static_cast<std::int32_t>(k <= left);
-          const unsigned b = f[c + k] & static_cast<unsigned>(live);
-          sd += d[std::min(c + k, x)] & live;
-          const std::int32_t nw = up[c + k - 1], nn = up[c + k], ne = up[c + k + 1];
-          // Each neighbour above that this pixel joins, or else `last` (branch-free: which
-          // neighbours join changes from pixel to pixel in speckled disparities), is united with
-          // l when it is not the label united just before.
-          const auto take = [&](std::int32_t nl, unsigned bit) {
-            const std::int32_t m = -static_cast<std::int32_t>((b >> bit) & 1u);
-            nl = last ^ ((nl ^ last) & m);
-            if (nl != last) {
-              last = nl;
-              l = l == 0 ? nl : join(l, nl);
-            }
-          };
-          take(nw, 1);
-          take(nn, 2);
-          take(ne, 3);
+        for (int k = 0; k < 8; ++k) sd += d[std::min(c + k, x)] & -static_cast<std::int32_t>(k <= left);
+        // The labels above that each pixel joins (0: none), eight pixels in 32-bit lanes. Mostly
+        // they are one label (one run above): then one union for the eight pixels.
+        VecU8x8 fb;
+        std::memcpy(&fb, f + c, sizeof fb);
+        const VecI32x8 zero{}, lane{0, 1, 2, 3, 4, 5, 6, 7};
+        const VecI32x8 b = __builtin_convertvector(fb, VecI32x8) & (lane <= left);
+        VecI32x8 nw, nn, ne;
+        std::memcpy(&nw, up + c - 1, sizeof nw);
+        std::memcpy(&nn, up + c, sizeof nn);
+        std::memcpy(&ne, up + c + 1, sizeof ne);
+        const VecI32x8 a1 = ((b & 2) != zero) & nw, a2 = ((b & 4) != zero) & nn, a3 = ((b & 8) != zero) & ne;
+        const std::int32_t top = hmax8(vmax8(a1, vmax8(a2, a3)));
+        if (top == 0) continue;  // no joins above (labels are >= 1)
+        const VecI32x8 tv = zero + top;
+        const VecI32x8 other = ((a1 != zero) & (a1 != tv)) | ((a2 != zero) & (a2 != tv)) | ((a3 != zero) & (a3 != tv));
+        if (hmax8(-other) == 0) {  // other is 0 or -1 per lane: no other label
+          take(top);
+          continue;
+        }
+        for (int k = 0; k < 8; ++k) {  // more than one label above: each join in turn
+          if (a1[k] != 0) take(a1[k]);
+          if (a2[k] != 0) take(a2[k]);
+          if (a3[k] != 0) take(a3[k]);
         }
       }
       n_pixel_labels += (f[x0] & 14u) == 0 ? 1 : 0;
