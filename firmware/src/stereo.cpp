@@ -46,10 +46,11 @@ struct StereoMatcher::State {
   int rstride = 0;      // reversed right census row: w + dp elements
   StereoParams p;
   bool ham_v4 = false;  // 512-bit Hamming kernel: the CPU has it (x86-64-v4) and nb is even
+  bool ham_bitalg = false;  // ... with the CPU's 16-bit popcount (AVX512-BITALG), any nb
   std::unique_ptr<std::uint16_t[]> census_l;   // h rows of w
   std::unique_ptr<std::uint16_t[]> census_rr;  // h rows of (w + dp): right census reversed, [w - 1 - xr]; 0 for xr < 0
   std::unique_ptr<std::uint16_t[]> census_tmp; // w: one right row before reversing
-  std::unique_ptr<std::int16_t[]> hring;       // (2r + 2) rows of w * dp: Hamming costs, [x * dp + d]
+  std::unique_ptr<std::uint8_t[]> hring;       // (2r + 2) rows of w * dp: Hamming costs (<= 16), [x * dp + d]
   std::unique_ptr<std::int16_t[]> colsum;      // w * dp: window column sums of the current row
   std::unique_ptr<int[]> colsum_row;           // w: row the column sum of x belongs to (-2 none)
   std::unique_ptr<std::uint64_t[]> fgbits;     // h rows of nw: the row's matchable left foreground
@@ -68,7 +69,7 @@ struct StereoMatcher::State {
 
   std::uint16_t* cl(int y) { return census_l.get() + static_cast<std::ptrdiff_t>(y) * w; }
   std::uint16_t* crr(int y) { return census_rr.get() + static_cast<std::ptrdiff_t>(y) * rstride; }
-  std::int16_t* hrow(int y) { return hring.get() + static_cast<std::ptrdiff_t>(y % (2 * r + 2)) * w * dp; }
+  std::uint8_t* hrow(int y) { return hring.get() + static_cast<std::ptrdiff_t>(y % (2 * r + 2)) * w * dp; }
   std::uint64_t* fg_row(int y) { return fgbits.get() + static_cast<std::ptrdiff_t>(y) * nw; }
   std::uint64_t* need_row(int y) { return need.get() + static_cast<std::ptrdiff_t>(y) * nw; }
   std::uint64_t* vneed_row(int y) { return vneed.get() + static_cast<std::ptrdiff_t>(y) * nw; }
@@ -96,13 +97,14 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->nw = (width + kWordBits - 1) / kWordBits;
   s->rstride = width + s->dp;
   s->ham_v4 = hc_cpu_has_v4() && s->nb % 2 == 0;
+  s->ham_bitalg = hc_cpu_has_bitalg();
   const std::size_t wd = static_cast<std::size_t>(width) * s->dp;
   const std::size_t wpd = static_cast<std::size_t>(width) + s->dp;
   const std::size_t masks = static_cast<std::size_t>(height) * s->nw;
   s->census_l.reset(new (std::nothrow) std::uint16_t[static_cast<std::size_t>(height) * width]());
   s->census_rr.reset(new (std::nothrow) std::uint16_t[static_cast<std::size_t>(height) * s->rstride]());
   s->census_tmp.reset(new (std::nothrow) std::uint16_t[width]());
-  s->hring.reset(new (std::nothrow) std::int16_t[wd * (2 * s->r + 2)]());
+  s->hring.reset(new (std::nothrow) std::uint8_t[wd * (2 * s->r + 2)]());
   s->colsum.reset(new (std::nothrow) std::int16_t[wd]());
   s->colsum_row.reset(new (std::nothrow) int[width]);
   s->fgbits.reset(new (std::nothrow) std::uint64_t[masks]());
@@ -326,10 +328,12 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   }
 
   const auto hamming = [&](int yy) {
-    std::int16_t* out = s.hrow(yy);
+    std::uint8_t* out = s.hrow(yy);
     const std::uint16_t* cl = s.cl(yy);
     const std::uint16_t* rr = s.crr(yy) + (w - 1);
-    if (s.ham_v4)
+    if (s.ham_bitalg)
+      for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols_bitalg(cl, rr, out, a, b, s.nb); });
+    else if (s.ham_v4)
       for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols_v4(cl, rr, out, a, b, s.nb); });
     else
       for_each_run(s.vneed_row(yy), nw, [&](int a, int b) { hamming_cols(cl, rr, out, a, b, s.nb); });
@@ -344,7 +348,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   std::int16_t* rd = s.rbest_d.get() + (w - 1);
   std::uint16_t* rk = s.rbest_key.get() + (w - 1);
   const bool keys = uses_keys(s.nb);
-  const std::int16_t* hrows[2 * kMaxBlockRadius + 1];
+  const std::uint8_t* hrows[2 * kMaxBlockRadius + 1];
 
   SpanArgs a;
   a.col = s.colsum.get();
@@ -368,8 +372,8 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
 
     // 3. Column sums: moved down from y - 1 where valid, else summed afresh over the ring.
     for (int k = 0; k < 2 * r + 1; ++k) hrows[k] = s.hrow(y - r + k);
-    const std::int16_t* h_in = s.hrow(y + r);
-    const std::int16_t* h_out = s.hrow(y - r - 1 + 2 * r + 2);  // (y - r - 1) mod ring, kept non-negative
+    const std::uint8_t* h_in = s.hrow(y + r);
+    const std::uint8_t* h_out = s.hrow(y - r - 1 + 2 * r + 2);  // (y - r - 1) mod ring, kept non-negative
     int* crow = s.colsum_row.get();
     for_each_run(s.need_row(y), nw, [&](int ra, int rb) {
       for (int x = ra; x <= rb;) {
@@ -437,7 +441,9 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
           int right_best = key_disparity(rk[-xr]);
           if (right_best == -2 && best >= 0) [[unlikely]]
             right_best = exact_right_best(xr);
-          out[x] = std::abs(right_best - best) > lr_tol ? std::uint16_t{0} : out[x];
+          // Masked, not a branch (rejections are data-dependent).
+          const int keep = -static_cast<int>(std::abs(right_best - best) <= lr_tol);
+          out[x] = static_cast<std::uint16_t>(out[x] & keep);
         }
     } else {
       for (int k = 0; k < n_runs; ++k)

@@ -92,6 +92,34 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
   VecI16 sum[kCap] = {}, wc[kCap] = {}, wd[kCap] = {}, lane_d[kCap] = {};
   VecU16 wk[kCap] = {};
   alignas(32) std::int16_t costs[kCap * kLanes];
+  // The tail of a pixel (uniqueness, sub-pixel, output) from its winner, costs and second best.
+  // For pixels whose keys were exact it runs kLag pixels later, from costs kept in a ring: the
+  // next pixels' vector work then does not wait behind this pixel's chain of scalar steps
+  // (winner -> cost loads -> division -> output).
+  const auto finish = [&a](int x, int best, int c0, int sc, const std::int16_t* cost) {
+    if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
+      a.bd[x] = -1;
+      return;
+    }
+    int q4 = best * 16;
+    if (best > 0 && best < a.nd - 1) {
+      const int cm = cost[best - 1], cp = cost[best + 1];
+      if (cm != kInvalidCost && cp != kInvalidCost) {
+        const int den = cm - 2 * c0 + cp;
+        const int num = 8 * (cm - cp);
+        if (den > 0) q4 += std::clamp((num + (num >= 0 ? den / 2 : -den / 2)) / den, -8, 8);
+      }
+    }
+    a.out[x] = static_cast<std::uint16_t>(best == 0 ? 0 : std::max(q4, 1));
+    a.bd[x] = static_cast<std::int16_t>(best);
+  };
+  constexpr int kLag = 4;  // a power of two
+  struct Pending {
+    int x, best, c0, sc;
+  };
+  alignas(32) std::int16_t ring[kKeys ? kLag : 1][kCap * kLanes];
+  Pending pending[kKeys ? kLag : 1];
+  int n_seen = 0, n_pending = 0;  // pixels deferred so far, of them not yet finished
   for (int k = 0; k < nb; ++k) {
     lane_d[k] = lanes_from(k * kLanes);
     // Right-to-left window: lane d of block k is right pixel xr = x - k * kLanes - d.
@@ -157,6 +185,19 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       const int ks = hmin(vs)[0];
       sc = ks >> kKeyDispBits;
       exact = c0 < kKeyCostCap && sc < kKeyCostCap;
+      if (exact) {
+        const int slot = n_seen & (kLag - 1);
+        if (n_pending == kLag) {  // the oldest pending pixel has this slot
+          const Pending& o = pending[slot];
+          finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+          --n_pending;
+        }
+        for (int k = 0; k < nb; ++k) store(ring[slot] + k * kLanes, m[k]);
+        pending[slot] = Pending{x, best, c0, sc};
+        ++n_seen;
+        ++n_pending;
+        continue;
+      }
     } else {
       for (int k = 0; k < nb; ++k) {
         m[k] = sum[k] | load(a.rinv - x + k * kLanes);
@@ -188,23 +229,15 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       }
       sc = hmin(vs)[0];
     }
-    if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
-      a.bd[x] = -1;
-      continue;
-    }
-    int q4 = best * 16;
-    if (best > 0 && best < a.nd - 1) {
-      for (int k = 0; k < nb; ++k) store(costs + k * kLanes, m[k]);
-      const int cm = costs[best - 1], cp = costs[best + 1];
-      if (cm != kInvalidCost && cp != kInvalidCost) {
-        const int den = cm - 2 * c0 + cp;
-        const int num = 8 * (cm - cp);
-        if (den > 0) q4 += std::clamp((num + (num >= 0 ? den / 2 : -den / 2)) / den, -8, 8);
-      }
-    }
-    a.out[x] = static_cast<std::uint16_t>(best == 0 ? 0 : std::max(q4, 1));
-    a.bd[x] = static_cast<std::int16_t>(best);
+    for (int k = 0; k < nb; ++k) store(costs + k * kLanes, m[k]);
+    finish(x, best, c0, sc, costs);
   }
+  if constexpr (kKeys)
+    for (; n_pending > 0; --n_pending) {
+      const int slot = (n_seen - n_pending) & (kLag - 1);
+      const Pending& o = pending[slot];
+      finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+    }
   for (int k = 0; k < nb; ++k) {
     if constexpr (kKeys) {
       store(a.rk - x1 + k * kLanes, wk[k]);
@@ -223,20 +256,21 @@ HC_VEC void span_n(const SpanArgs& a, int nb) { span_impl<0>(a, nb); }
 
 }  // namespace
 
-HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr, std::int16_t* __restrict out,
+HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr, std::uint8_t* __restrict out,
                          int a, int b, int nb) {
   const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(nb) * kLanes;
   for (int x = a; x <= b; ++x) {
     const VecU16 c = VecU16{} + cl[x];
     const std::uint16_t* p = rr - x;
-    std::int16_t* o = out + x * dp;
+    std::uint8_t* o = out + x * dp;
     for (int k = 0; k < nb; ++k) {
       VecU16 v = load(p + k * kLanes) ^ c;
       v = v - ((v >> 1) & 0x5555);
       v = (v & 0x3333) + ((v >> 2) & 0x3333);
       v = (v + (v >> 4)) & 0x0F0F;
       v = (v + (v >> 8)) & 0x1F;
-      store(o + k * kLanes, reinterpret_cast<VecI16>(v));
+      const VecU8 v8 = __builtin_convertvector(v, VecU8);
+      std::memcpy(o + k * kLanes, &v8, sizeof v8);
     }
   }
 }
@@ -244,13 +278,14 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
 #if HC_HAVE_V4
 // The same with 32 lanes (two blocks) per step; nb even.
 HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
-                           std::int16_t* __restrict out, int a, int b, int nb) {
+                           std::uint8_t* __restrict out, int a, int b, int nb) {
   typedef std::uint16_t VecU16x32 __attribute__((vector_size(64)));
+  typedef std::uint8_t VecU8x32 __attribute__((vector_size(32)));
   const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(nb) * kLanes;
   for (int x = a; x <= b; ++x) {
     const VecU16x32 c = VecU16x32{} + cl[x];
     const std::uint16_t* p = rr - x;
-    std::int16_t* o = out + x * dp;
+    std::uint8_t* o = out + x * dp;
     for (int k = 0; k < nb; k += 2) {
       VecU16x32 v;
       std::memcpy(&v, p + k * kLanes, sizeof v);
@@ -259,14 +294,55 @@ HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16
       v = (v & 0x3333) + ((v >> 2) & 0x3333);
       v = (v + (v >> 4)) & 0x0F0F;
       v = (v + (v >> 8)) & 0x1F;
-      std::memcpy(o + k * kLanes, &v, sizeof v);
+      const VecU8x32 v8 = __builtin_convertvector(v, VecU8x32);
+      std::memcpy(o + k * kLanes, &v8, sizeof v8);
     }
   }
 }
+// The same with vpopcntw (x86-64-v4 + AVX512-BITALG), 512-bit vectors. NB > 0: blocks known
+// at compile time (no loop remainder per pixel); NB == 0: nb blocks at run time.
+template <int NB>
+HC_INL void hamming_bitalg_impl(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
+                                std::uint8_t* __restrict out, int a, int b, int nb) {
+  const std::ptrdiff_t dp = static_cast<std::ptrdiff_t>(NB > 0 ? NB : nb) * kLanes;
+  for (int x = a; x <= b; ++x) {
+    const std::uint16_t c = cl[x];
+    const std::uint16_t* __restrict p = rr - x;
+    std::uint8_t* __restrict o = out + x * dp;
+    alignas(64) std::uint16_t t[(NB > 0 ? NB : kMaxBlocks) * kLanes];  // 16-bit counts vectorise (vpopcntw)
+    for (std::ptrdiff_t i = 0; i < dp; ++i)
+      t[i] = static_cast<std::uint16_t>(__builtin_popcount(static_cast<std::uint16_t>(p[i] ^ c)));
+    for (std::ptrdiff_t i = 0; i < dp; i += kLanes) {
+      const VecU8 v8 = __builtin_convertvector(load(t + i), VecU8);
+      std::memcpy(o + i, &v8, sizeof v8);
+    }
+  }
+}
+#define HC_BITALG __attribute__((target("arch=x86-64-v4,avx512bitalg,prefer-vector-width=512"), noinline))
+HC_BITALG void hamming_bitalg_4(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b) {
+  hamming_bitalg_impl<4>(cl, rr, out, a, b, 4);
+}
+HC_BITALG void hamming_bitalg_2(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b) {
+  hamming_bitalg_impl<2>(cl, rr, out, a, b, 2);
+}
+HC_BITALG void hamming_bitalg_n(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b,
+                                int nb) {
+  hamming_bitalg_impl<0>(cl, rr, out, a, b, nb);
+}
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
+  if (nb == 4) return hamming_bitalg_4(cl, rr, out, a, b);
+  if (nb == 2) return hamming_bitalg_2(cl, rr, out, a, b);
+  hamming_bitalg_n(cl, rr, out, a, b, nb);
+}
+bool hc_cpu_has_bitalg() { return hc_cpu_has_v4() && __builtin_cpu_supports("avx512bitalg"); }
 #else
-void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::int16_t* out, int a, int b, int nb) {
+void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
   hamming_cols(cl, rr, out, a, b, nb);
 }
+void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
+  hamming_cols(cl, rr, out, a, b, nb);
+}
+bool hc_cpu_has_bitalg() { return false; }
 #endif
 
 HC_VEC int census_span(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
@@ -331,17 +407,17 @@ HC_VEC void reverse_copy(const std::uint16_t* __restrict src, std::uint16_t* __r
   for (; i < n; ++i) dst[-i] = src[i];
 }
 
-HC_VEC void col_slide(std::int16_t* __restrict col, const std::int16_t* __restrict in, const std::int16_t* __restrict out,
+HC_VEC void col_slide(std::int16_t* __restrict col, const std::uint8_t* __restrict in, const std::uint8_t* __restrict out,
                       std::ptrdiff_t n) {
   for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = static_cast<std::int16_t>(col[i] + in[i] - out[i]);
 }
 
-HC_VEC void col_fresh(std::int16_t* __restrict col, const std::int16_t* const* rows, int n_rows, std::ptrdiff_t off,
+HC_VEC void col_fresh(std::int16_t* __restrict col, const std::uint8_t* const* rows, int n_rows, std::ptrdiff_t off,
                       std::ptrdiff_t n) {
-  const std::int16_t* __restrict r0 = rows[0] + off;
+  const std::uint8_t* __restrict r0 = rows[0] + off;
   for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = r0[i];
   for (int k = 1; k < n_rows; ++k) {
-    const std::int16_t* __restrict rk = rows[k] + off;
+    const std::uint8_t* __restrict rk = rows[k] + off;
     for (std::ptrdiff_t i = 0; i < n; ++i) col[i] = static_cast<std::int16_t>(col[i] + rk[i]);
   }
 }
