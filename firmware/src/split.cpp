@@ -105,17 +105,22 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
   for (int i = 0; i < n_in && n < capacity; ++i) {
     const Region r = regions[i];
     if (r.n_px < 2 * p.min_piece_px || r.max_v - r.min_v < 4) continue;
-    const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
     const int rows = r.max_v - r.min_v + 1;
+    // Shorter than 1.2 m (box height at its depth): at most one person's upper body.
+    if (pixels_to_mm_q8(g, rows, r.disparity_q8) < kDepthCutMinHeightMm) continue;
+    const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
+    // Members: lo <= d <= hi, one unsigned compare (lo >= 1 keeps out "no disparity").
+    const std::uint32_t lo_q4 = static_cast<std::uint32_t>(std::max(1, mean_q4 - p.tolerance_q4));
+    const std::uint32_t span = static_cast<std::uint32_t>(mean_q4 + p.tolerance_q4) - lo_q4;
     sum_q4[0] = 0;
     cnt[0] = 0;
     for (int k = 0; k < rows; ++k) {
       const std::uint16_t* d = disparity_q4.row(r.min_v + k);
-      std::int64_t s = 0;
-      std::int32_t c = 0;
+      std::uint32_t s = 0, c = 0;  // a row holds at most kMaxWidth disparities < 2^16: no overflow
       for (int x = r.min_u; x <= r.max_u; ++x) {
-        const bool in = d[x] != 0 && std::abs(static_cast<std::int32_t>(d[x]) - mean_q4) <= p.tolerance_q4;
-        s += in ? d[x] : 0;
+        const std::uint32_t v = d[x];
+        const std::uint32_t in = v - lo_q4 <= span;
+        s += in * v;
         c += in;
       }
       sum_q4[k + 1] = sum_q4[k] + s;

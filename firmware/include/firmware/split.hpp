@@ -27,6 +27,7 @@ struct SplitParams {
   int min_piece_px = 40;      // each part of a depth cut has at least this many pixels
 };
 inline constexpr int kMaxPieces = 6;
+inline constexpr int kDepthCutMinHeightMm = 1200;  // shorter regions (box height at their depth) are not tried
 
 // Rewrites regions[0..n) in place and appends the extra pieces while capacity allows (a region
 // that cannot be split within capacity is left whole). Returns the new count. No allocation.
