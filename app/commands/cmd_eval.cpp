@@ -28,7 +28,8 @@ static const char kEvalHelp[] =
     "  MOTA, IDF1, ID switches                confirmed tracks vs visible truth people, matched per\n"
     "                                         frame by 3D distance <= --match-mm (default 500)\n"
     "  3D position error by distance band     matched pairs, by the true distance z (1 m bands): mean\n"
-    "                                         distance, and mean signed track - truth per camera axis\n"
+    "                                         distance, mean signed track - truth per camera axis, and\n"
+    "                                         the error of people wholly in view (box clear of the border)\n"
     "  shadow F-measure                       left labels vs truth/shadow (CDnet 0/50/255)\n"
     "  disparity error                        vs truth/disparity where both have a disparity\n"
     "Scoring starts at --from FRAME (default: the first frame after the background has learned, as\n"
@@ -56,6 +57,8 @@ struct Band {
   long n = 0;
   double sum_err = 0, sum_z = 0;
   double sum_d[3] = {};  // signed track - truth, camera x / y / z: a bias shows here, noise averages out
+  long n_whole = 0;      // pairs whose person is wholly in view (visible box clear of the image border)
+  double sum_err_whole = 0, sum_z_whole = 0;
 };
 
 double acc(long truth, long got) {
@@ -255,6 +258,13 @@ int cmd_eval(int argc, char** argv) {
       ++b.n;
       b.sum_err += err3;
       b.sum_z += tv[i]->z_mm;
+      const drivers::TruthTrack& tt = *tv[i];
+      if (tt.bbox_w > 0 && tt.bbox_x > 0 && tt.bbox_y > 0 && tt.bbox_x + tt.bbox_w < pcfg.width &&
+          tt.bbox_y + tt.bbox_h < pcfg.height) {
+        ++b.n_whole;
+        b.sum_err_whole += err3;
+        b.sum_z_whole += tt.z_mm;
+      }
       b.sum_d[0] += hv[j].x - tv[i]->x_mm;
       b.sum_d[1] += hv[j].y - tv[i]->y_mm;
       b.sum_d[2] += hv[j].z - tv[i]->z_mm;
@@ -334,10 +344,16 @@ int cmd_eval(int argc, char** argv) {
     }
   std::printf("MOTA %.3f  (gt %ld, fn %ld, fp %ld, idsw %ld)  IDF1 %.3f  ID switches %ld = %.2f per 100 tracks\n",
               mota, gt, fn, fp, idsw, idf1, idsw, idsw_per_100);
-  std::printf("%-8s %8s %12s %10s %22s\n", "z band", "pairs", "mean err mm", "% of z", "mean dx / dy / dz mm");
-  for (const auto& [b, v] : bands)
-    std::printf("%5d m  %8ld %12.1f %9.2f%% %7.0f %7.0f %7.0f\n", b, v.n, v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z,
+  std::printf("%-8s %8s %12s %10s %22s %18s\n", "z band", "pairs", "mean err mm", "% of z", "mean dx / dy / dz mm",
+              "whole in view: n, %");
+  for (const auto& [b, v] : bands) {
+    std::printf("%5d m  %8ld %12.1f %9.2f%% %7.0f %7.0f %7.0f", b, v.n, v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z,
                 v.sum_d[0] / v.n, v.sum_d[1] / v.n, v.sum_d[2] / v.n);
+    if (v.n_whole > 0)
+      std::printf(" %10ld %6.2f%%\n", v.n_whole, 100.0 * v.sum_err_whole / v.sum_z_whole);
+    else
+      std::printf(" %10ld %7s\n", 0L, "-");
+  }
   std::printf("shadow F %.3f (shadow px taken as foreground %.2f%%)  foreground F %.3f\n", shadow_f, shadow_as_fg_pct,
               fg_f);
   std::printf("disparity: mean abs error %.3f px, bad-1 %.2f%% of %ld matched px, coverage %.1f%% of true foreground\n",
@@ -367,8 +383,9 @@ int cmd_eval(int argc, char** argv) {
                  min_acc, mota, idf1, idsw, idsw_per_100, gt, fn, fp);
     first = true;
     for (const auto& [b, v] : bands) {
-      std::fprintf(f, "%s{\"band_m\":%d,\"pairs\":%ld,\"mean_mm\":%.2f,\"pct\":%.3f}", first ? "" : ",", b, v.n,
-                   v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z);
+      std::fprintf(f, "%s{\"band_m\":%d,\"pairs\":%ld,\"mean_mm\":%.2f,\"pct\":%.3f,\"pairs_whole\":%ld,\"pct_whole\":%.3f}",
+                   first ? "" : ",", b, v.n, v.sum_err / v.n, 100.0 * v.sum_err / v.sum_z, v.n_whole,
+                   v.n_whole > 0 ? 100.0 * v.sum_err_whole / v.sum_z_whole : -1.0);
       first = false;
     }
     std::fprintf(f, "],\"shadow_f\":%.4f,\"shadow_as_fg_pct\":%.3f,\"foreground_f\":%.4f,\"disparity_mae_px\":%.4f,"

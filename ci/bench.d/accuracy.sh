@@ -3,7 +3,8 @@
 # shadow detection on and off, and prints one table (docs/accuracy.md explains the columns).
 # Counts are shown as counted/countable(all truth crossings) per line and direction. The last column,
 # "MOTA<=2px", is MOTA (shadow detection on) within the rated range: people whose disparity is at least
-# 2 px (z <= b*f/2; `headcount eval --max-range-mm`).
+# 2 px (z <= b*f/2; `headcount eval --max-range-mm`). "5m,whole" is err@5m% over the people wholly in
+# view only (their visible box clear of the image border).
 set -u
 build=${1:-build}
 hc="$build/headcount"
@@ -11,7 +12,7 @@ hc="$build/headcount"
 src=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-printf '%-16s %-7s %-28s %6s %6s %7s %8s %8s %8s %9s\n' scenario shadow "count acc (min line/dir)" MOTA IDF1 "IDSW/100" "err@5m%" "shadowF" "shdw>fg%" "MOTA<=2px"
+printf '%-16s %-7s %-28s %6s %6s %7s %8s %8s %8s %9s %9s\n' scenario shadow "count acc (min line/dir)" MOTA IDF1 "IDSW/100" "err@5m%" "shadowF" "shdw>fg%" "MOTA<=2px" "5m,whole"
 status=0
 for s in "$src"/board/host-sim/scenarios/*.ini; do
   name=$(basename "$s" .ini)
@@ -38,8 +39,9 @@ rated = f"{r['mota']:6.3f}@{int(sys.argv[5])//1000}m" if r else ""
 lines = " ".join(f"{l['name']}:{l['in']}/{l['truth_in']}({l['all_truth_in']})in,{l['out']}/{l['truth_out']}({l['all_truth_out']})out" for l in j["lines"])
 near5 = [b for b in j["pos_err"] if b["band_m"] == 5]
 e5 = f"{near5[0]['pct']:.2f}" if near5 else "-"
+e5w = f"{near5[0]['pct_whole']:.2f}" if near5 and near5[0].get('pairs_whole', 0) > 0 else "-"
 print(f"{sys.argv[2]:<16} {sys.argv[3]:<7} {100*j['min_count_accuracy']:6.1f}%  {lines}")
-print(f"{'':<16} {'':<7} {'':<28} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f} {e5:>8} {j['shadow_f']:8.3f} {j.get('shadow_as_fg_pct',0):8.2f} {rated:>9}")
+print(f"{'':<16} {'':<7} {'':<28} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f} {e5:>8} {j['shadow_f']:8.3f} {j.get('shadow_as_fg_pct',0):8.2f} {rated:>9} {e5w:>9}")
 PY
   done
 done
