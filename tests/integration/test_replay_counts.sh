@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # tests/integration/test_replay_counts.sh — sims a short shipped scenario (320x240), replays it through the whole
-# pipeline, and checks tracks.csv / counts.json against truth/events.csv within a stated tolerance.
+# pipeline, and checks tracks.csv / counts.json against truth/events.csv within a stated tolerance; then
+# `headcount eval` on the same render: its truth and counted columns against the files themselves.
 . "$(dirname "$0")/lib.sh"
 [ -x "$HEADCOUNT" ] || skip "headcount binary not built"
 command -v python3 >/dev/null || skip "python3 not available"
@@ -49,5 +50,30 @@ if abs(tt - to) > 1 + 0.25 * tt:
 if bad:
     print("FAIL: " + "; ".join(bad), file=sys.stderr)
     sys.exit(1)
+PY
+# eval: the same pipeline, settled at the end (= replay --settle); its table and JSON.
+"$HEADCOUNT" replay "$TMP/r" --board "$HC_SOURCE_DIR/board/host-sim" --settle --counts "$TMP/settled.json" \
+  2>"$TMP/settle.log" || fail "replay --settle: $(cat "$TMP/settle.log")"
+"$HEADCOUNT" eval "$TMP/r" --board "$HC_SOURCE_DIR/board/host-sim" --json "$TMP/eval.json" >"$TMP/eval.txt" 2>&1 ||
+  fail "eval: $(cat "$TMP/eval.txt")"
+grep -q '^MOTA ' "$TMP/eval.txt" || fail "eval printed no MOTA line"
+grep -q '^z band' "$TMP/eval.txt" || fail "eval printed no position error table"
+python3 - "$TMP" <<'PY' || exit 1
+import csv, json, sys, collections
+d = sys.argv[1]
+e = json.load(open(f"{d}/eval.json"))
+s = json.load(open(f"{d}/settled.json"))
+truth = collections.Counter((r["line"], r["direction"]) for r in csv.DictReader(open(f"{d}/r/truth/events.csv")))
+for l in e["lines"]:
+    assert l["all_truth_in"] == truth[(l["name"], "in")] and l["all_truth_out"] == truth[(l["name"], "out")], l
+    assert l["truth_in"] <= l["all_truth_in"] and l["truth_out"] <= l["all_truth_out"], "countable > all"
+    ours = next(x for x in s["lines"] if x["name"] == l["name"])
+    assert (l["in"], l["out"]) == (ours["in"], ours["out"]), f"eval counted {l} but replay --settle {ours}"
+assert -1.0 <= e["mota"] <= 1.0 and 0.0 <= e["idf1"] <= 1.0, (e["mota"], e["idf1"])
+assert e["gt"] > 0 and e["fn"] + e["fp"] >= 0, e
+assert e["pos_err"], "no position error bands"
+for b in e["pos_err"]:
+    assert 0 <= b["pairs_whole"] <= b["pairs"] and b["mean_mm"] <= 500, b
+print(f"eval: MOTA {e['mota']:.3f} IDF1 {e['idf1']:.3f}, counts match replay --settle")
 PY
 echo "PASS"
