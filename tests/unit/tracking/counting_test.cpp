@@ -3,6 +3,8 @@
 
 #include <cstring>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "firmware/counting.hpp"
 
@@ -26,11 +28,12 @@ struct Totals {
   int in = 0, out = 0;
 };
 
-// Walks one track (slot 0, id) through z positions, person's centre 1 m above the floor.
-Totals walk(Counter& c, std::uint32_t id, std::initializer_list<int> zs, std::int32_t x = 0, std::int32_t h = 1700) {
+// Walks one track (slot 0, id) through (x, z) positions, person's centre 1 m above the floor.
+template <class XZs>
+Totals walk_path(Counter& c, std::uint32_t id, const XZs& xzs, std::int32_t h = 1700) {
   // the floor is y = 3000 (y down): a person h tall has the head at y = 3000 - h
   Totals t;
-  for (int z : zs) {
+  for (const auto& [x, z] : xzs) {
     c.begin_frame();
     Counter::Crossing cr[4];
     const int n = c.observe(0, id, {x, 2000, z}, {x, 3000 - h, z}, cr, 4);
@@ -39,18 +42,13 @@ Totals walk(Counter& c, std::uint32_t id, std::initializer_list<int> zs, std::in
   }
   return t;
 }
+Totals walk_xz(Counter& c, std::uint32_t id, std::initializer_list<std::pair<int, int>> xzs) { return walk_path(c, id, xzs); }
 
-// Walks one track (slot 0, id) through (x, z) positions.
-Totals walk_xz(Counter& c, std::uint32_t id, std::initializer_list<std::pair<int, int>> xzs) {
-  Totals t;
-  for (const auto& [x, z] : xzs) {
-    c.begin_frame();
-    Counter::Crossing cr[4];
-    const int n = c.observe(0, id, {x, 2000, z}, {x, 1300, z}, cr, 4);
-    for (int i = 0; i < n; ++i) (cr[i].in ? t.in : t.out) += 1;
-    c.end_frame();
-  }
-  return t;
+// The same at a fixed x, through z positions.
+Totals walk(Counter& c, std::uint32_t id, std::initializer_list<int> zs, std::int32_t x = 0, std::int32_t h = 1700) {
+  std::vector<std::pair<int, int>> xzs;
+  for (int z : zs) xzs.emplace_back(x, z);
+  return walk_path(c, id, xzs, h);
 }
 
 TEST(TrackCounting, SomeoneWalkingAlongTheLineInsideTheBandWhoStepsOffItHasCrossedNothing) {
