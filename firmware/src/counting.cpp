@@ -1,6 +1,7 @@
 // firmware/src/counting.cpp — the count-line rule of counting.hpp (hysteresis, U-turns, hand-over on ID switches).
 #include "firmware/counting.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -25,6 +26,7 @@ bool Counter::init(const CountLineDef* lines, int n_lines, const ZoneDef*, int n
     g.dy = static_cast<std::int64_t>(ey);
     g.dz = static_cast<std::int64_t>(ez);
     g.len2 = g.dx * g.dx + g.dy * g.dy + g.dz * g.dz;
+    g.len_mm = std::max<std::int64_t>(1, std::llround(std::sqrt(len2)));
     g.nx_q16 = std::llround(nx / nn * 65536.0);
     g.ny_q16 = std::llround(ny / nn * 65536.0);
     g.nz_q16 = std::llround(nz / nn * 65536.0);
@@ -63,10 +65,10 @@ bool Counter::went_across(int line, const Vec3Mm& from, const Vec3Mm& to) const 
   const std::int64_t rx = std::int64_t{to.x_mm} - from.x_mm, ry = std::int64_t{to.y_mm} - from.y_mm,
                      rz = std::int64_t{to.z_mm} - from.z_mm;
   const std::int64_t normal_mm = (g.nx_q16 * rx + g.ny_q16 * ry + g.nz_q16 * rz) >> 16;
-  // Within 60 deg of the normal <=> along <= sqrt(3) |normal|, with along = (r . d) / |d|:
-  // (r . d)^2 <= 3 normal^2 |d|^2 (128-bit: a 30 m line and a 30 m path stay exact).
-  const std::int64_t rd = rx * g.dx + ry * g.dy + rz * g.dz;
-  return static_cast<__int128>(rd) * rd <= static_cast<__int128>(3 * normal_mm * normal_mm) * g.len2;
+  // Within 60 deg of the normal <=> along^2 <= 3 normal^2, along = (r . d) / |d| (mm: the squares of
+  // paths up to 100 km fit in 64 bits).
+  const std::int64_t along_mm = (rx * g.dx + ry * g.dy + rz * g.dz) / g.len_mm;
+  return along_mm * along_mm <= 3 * normal_mm * normal_mm;
 }
 
 void Counter::begin_frame() {

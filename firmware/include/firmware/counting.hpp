@@ -106,6 +106,7 @@ class Counter {
   struct Geo {
     Vec3Mm p0;
     std::int64_t dx, dy, dz, len2;       // p1 - p0 and |p1 - p0|^2
+    std::int64_t len_mm;                 // |p1 - p0|
     std::int64_t nx_q16, ny_q16, nz_q16;  // unit normal toward in_side, Q16
     std::int64_t fx_q16, fy_q16, fz_q16;  // unit normal of the floor plane P, Q16
     std::int32_t hysteresis_mm, min_height_mm;
