@@ -9,6 +9,7 @@
 
 #include "cli.hpp"
 #include "commands/commands.hpp"
+#include "commands/mot_match.hpp"
 #include "commands/replay_run.hpp"
 #include "firmware/assignment.hpp"
 #include "replay/replay_truth.hpp"
@@ -26,7 +27,9 @@ static const char kEvalHelp[] =
     "                                         person whose centre of gravity was in the image for the\n"
     "                                         track's birth hits before it (all crossings are listed too)\n"
     "  MOTA, IDF1, ID switches                confirmed tracks vs visible truth people, matched per\n"
-    "                                         frame by 3D distance <= --match-mm (default 500)\n"
+    "                                         frame by 3D distance <= --match-mm (default 500) as CLEAR\n"
+    "                                         MOT does: a pair made before is kept while within reach,\n"
+    "                                         the rest by minimum total distance\n"
     "  3D position error by distance band     matched pairs, by the true distance z (1 m bands): mean\n"
     "                                         distance, mean signed track - truth per camera axis, and\n"
     "                                         the error of people wholly in view (box clear of the border)\n"
@@ -50,7 +53,6 @@ struct Hyp {
   double x, y, z;
 };
 
-constexpr int kMaxEvalRows = 128, kMaxEvalCols = 256;
 constexpr int kMaxIdRows = 512, kMaxIdCols = 1024;
 
 struct Band {
@@ -206,39 +208,38 @@ int cmd_eval(int argc, char** argv) {
   };
 
   // MOTA (per-frame optimal matching by 3D distance), ID switches, position error bands.
-  auto assign = std::make_unique<fw::Assignment<kMaxEvalRows, kMaxEvalCols>>();
-  std::vector<std::int64_t> cost(static_cast<std::size_t>(kMaxEvalRows) * kMaxEvalCols);
-  long gt = 0, fp = 0, fn = 0, idsw = 0, hyp_dets = 0, matches = 0;
-  std::map<std::int32_t, std::uint32_t> last_match;
+  MotMatcher matcher(match_mm);
+  long gt = 0, fp = 0, fn = 0, hyp_dets = 0, matches = 0;
   std::map<std::pair<std::int32_t, std::uint32_t>, long> pair_frames;  // IDF1 co-occurrence within match_mm
   std::map<int, Band> bands;
   long truncated = 0;
+  std::vector<MotPoint> tp, hp;
+  std::vector<char> care_v;
   for (long f = 0; f < frames; ++f) {
     const auto ti = truth_by_frame.find(static_cast<std::uint32_t>(f));
     static const std::vector<const drivers::TruthTrack*> kNone;
     const auto& tv = ti == truth_by_frame.end() ? kNone : ti->second;
     const auto& hv = hyp_by_frame[static_cast<std::uint32_t>(f)];
     int n = static_cast<int>(tv.size()), m = static_cast<int>(hv.size());
-    if (n > kMaxEvalRows || n + m > kMaxEvalCols) {
-      ++truncated;
-      n = std::min(n, kMaxEvalRows);
-      m = std::min(m, kMaxEvalCols - n);
+    tp.clear();
+    hp.clear();
+    care_v.clear();
+    for (const auto* t : tv) {
+      tp.push_back({t->id, t->x_mm, t->y_mm, t->z_mm});
+      care_v.push_back(cares(*t));
     }
+    for (const auto& h : hv) hp.push_back({h.id, h.x, h.y, h.z});
+    bool care_b[MotMatcher::kMaxRows];
+    for (int i = 0; i < std::min(n, MotMatcher::kMaxRows); ++i) care_b[i] = care_v[static_cast<std::size_t>(i)] != 0;
+    int r2c[MotMatcher::kMaxRows];
+    if (!matcher.match(tp.data(), care_b, n, hp.data(), m, r2c)) ++truncated;
     int n_care = 0;
-    for (int i = 0; i < n; ++i) n_care += cares(*tv[i]);
+    for (int i = 0; i < n; ++i) n_care += care_b[i];
     gt += n_care;
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < m; ++j) {
-        const double d = std::hypot(tv[i]->x_mm - hv[j].x, tv[i]->y_mm - hv[j].y, tv[i]->z_mm - hv[j].z);
-        cost[static_cast<std::size_t>(i) * kMaxEvalCols + j] = d <= match_mm ? static_cast<std::int64_t>(d) : fw::kNoAssignCost;
-        if (d <= match_mm && cares(*tv[i])) ++pair_frames[{tv[i]->id, hv[j].id}];
-      }
-    for (int i = 0; i < n; ++i)
-      for (int k = 0; k < n; ++k)
-        cost[static_cast<std::size_t>(i) * kMaxEvalCols + m + k] =
-            k == i ? static_cast<std::int64_t>(match_mm) + 1 : fw::kNoAssignCost;
-    int r2c[kMaxEvalRows];
-    if (n > 0 && !assign->solve(cost.data(), n, n + m, r2c)) continue;
+      for (int j = 0; j < m; ++j)
+        if (care_b[i] && std::hypot(tv[i]->x_mm - hv[j].x, tv[i]->y_mm - hv[j].y, tv[i]->z_mm - hv[j].z) <= match_mm)
+          ++pair_frames[{tv[i]->id, hv[j].id}];
     int matched = 0, matched_dont_care = 0;
     std::vector<bool> hyp_matched(static_cast<std::size_t>(m), false);
     for (int i = 0; i < n; ++i) {
@@ -250,9 +251,6 @@ int cmd_eval(int argc, char** argv) {
         continue;
       }
       ++matched;
-      const auto it = last_match.find(tv[i]->id);
-      if (it != last_match.end() && it->second != hv[j].id) ++idsw;
-      last_match[tv[i]->id] = hv[j].id;
       const double err3 = std::hypot(tv[i]->x_mm - hv[j].x, tv[i]->y_mm - hv[j].y, tv[i]->z_mm - hv[j].z);
       Band& b = bands[static_cast<int>(std::lround(tv[i]->z_mm / 1000.0))];
       ++b.n;
@@ -277,6 +275,7 @@ int cmd_eval(int argc, char** argv) {
     fn += n_care - matched;
     fp += m - matched - matched_dont_care - beyond;
   }
+  const long idsw = matcher.id_switches();
   const double mota = gt > 0 ? 1.0 - static_cast<double>(fn + fp + idsw) / static_cast<double>(gt) : 0.0;
   std::map<std::int32_t, int> gt_ids;
   for (const auto& [f, tv] : truth_by_frame)
