@@ -75,6 +75,8 @@ static const KeyDesc kTrackingKeys[] = {
      "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},
     {"vision.track.coast_on_floor", KeyType::boolean, "true", 0, 0, nullptr,
      "a track predicted only (no measurement this frame) loses the up-down part of its velocity, along the floor plane of the first count line: people walk on the floor"},
+    {"vision.count.confirm_frames", KeyType::integer, "1", 1, 255, nullptr,
+     "a crossing is counted once the track has been measured past the line's band on the new side on this many frames (the crossing frame is the first); coming back first counts nothing, frames"},
     {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
      "nearest valid distance from the camera; tracks predicted closer are dropped, mm"},
 };
@@ -175,6 +177,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   tp.reid_mm = as_int(cfg, "vision.track.reid_mm");
   out.track.colour_sigma = as_int(cfg, "vision.track.colour_sigma");
   out.track.coast_on_floor = cfg.get_bool("vision.track.coast_on_floor");
+  out.count_confirm_frames = as_int(cfg, "vision.count.confirm_frames");
   return true;
 }
 

@@ -7,8 +7,10 @@
 
 namespace hc::fw {
 
-bool Counter::init(const CountLineDef* lines, int n_lines, const ZoneDef*, int n_zones) {
+bool Counter::init(const CountLineDef* lines, int n_lines, const ZoneDef*, int n_zones, int confirm_frames) {
   if (n_lines < 0 || n_lines > hc::cap::kMaxLines || n_zones < 0 || n_zones > hc::cap::kMaxZones) return false;
+  if (confirm_frames < 1 || confirm_frames > 255) return false;
+  confirm_frames_ = confirm_frames;
   for (int i = 0; i < n_lines; ++i) {
     const CountLineDef& l = lines[i];
     // Configuration time: double precision geometry, then fixed point.
@@ -156,16 +158,23 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
       }
       if (before == 0 || !within || !across) continue;  // first side seen, passing beside the segment or along the line
       if (g.min_height_mm > 0 && height_above_floor(li, head) < g.min_height_mm) continue;
-      if (!measured) {
+      if (!measured || confirm_frames_ > 1) {
         m.pending = now;
         m.pending_frame = frame_;
         m.pending_pos = pos;
+        m.pending_measured = measured;
+        m.beyond = measured ? 1 : 0;
         continue;
       }
       remember(frame_, li, now, pos);
       if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), now > 0};
     } else if (m.pending != 0 && measured && s_mm * m.pending > 0) {
-      // Measured past the line: the crossing made while predicted only is confirmed.
+      // Measured past the line: a crossing made while predicted only is confirmed; one made on a
+      // measured frame once it has been beyond the band on confirm_frames measured frames.
+      if (m.pending_measured) {
+        if (s_mm * m.pending >= g.hysteresis_mm && m.beyond < 255) ++m.beyond;
+        if (m.beyond < confirm_frames_) continue;
+      }
       remember(m.pending_frame, li, m.pending, m.pending_pos);
       if (n < capacity) out[n++] = {static_cast<std::uint8_t>(li), m.pending > 0};
       m.pending = 0;

@@ -78,7 +78,7 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (!p.labeler.init(w, h, p.cfg.label)) return PipelineStatus::bad_parameter;
   // fps 0 = "as fast as the source delivers": the tracker's per-frame noise then assumes 30 frames/s.
   if (!p.tracker.init(p.cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
-  if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones)) return PipelineStatus::bad_geometry;
+  if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones, cfg.count_confirm_frames)) return PipelineStatus::bad_geometry;
   if (!p.gray_left.resize(w, h) || !p.gray_right.resize(w, h) || !p.mask_left.resize(w, h) ||
       !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h) || !p.bg_disparity_q4.resize(w, h))
     return PipelineStatus::too_large;

@@ -62,7 +62,12 @@ class Counter {
     bool in;  // true: out -> in
   };
   // false when a line is degenerate (p0 == p1, or in_side on the line) or counts exceed capacity.
-  [[nodiscard]] bool init(const CountLineDef* lines, int n_lines, const ZoneDef* zones, int n_zones);
+  // confirm_frames: a crossing made on a measured frame is counted once the track has been measured
+  // beyond the band on the new side on this many frames (the crossing frame is the first); meanwhile
+  // it is pending as below. 1 = counted at once. Why: a track that overshoots a U-turn made just
+  // inside the band (the filter's lag) pokes past it for a frame or two, then comes back.
+  [[nodiscard]] bool init(const CountLineDef* lines, int n_lines, const ZoneDef* zones, int n_zones,
+                          int confirm_frames = 1);
   void reset();  // forget every track's sides (counts stay with the caller)
   // Call once per frame before observe().
   void begin_frame();
@@ -114,7 +119,9 @@ class Counter {
   // What is remembered per person and line.
   struct LineMemory {
     std::int8_t side = 0;            // 0 unknown, +1 in, -1 out
-    std::int8_t pending = 0;         // crossing made while predicted only: +1 in, -1 out, 0 none
+    std::int8_t pending = 0;         // crossing not yet confirmed: +1 in, -1 out, 0 none
+    bool pending_measured = false;   // made on a measured frame (confirm_frames rule), else while predicted
+    std::uint8_t beyond = 0;         // measured frames beyond the band on the new side since it was made
     std::uint32_t pending_frame = 0; // when it was made
     Vec3Mm pending_pos;              // where
     bool picked_up_in_band = false;  // side taken inside the band (confirmed late), not yet seen clear of it
@@ -153,6 +160,7 @@ class Counter {
   bool counted_nearby(int line, std::int8_t dir, std::uint32_t frame, const Vec3Mm& pos) const;
   Geo geo_[hc::cap::kMaxLines] = {};
   int n_lines_ = 0;
+  int confirm_frames_ = 1;
   Slot slots_[hc::cap::kMaxTracks];
   Lost lost_[hc::cap::kMaxTracks];
   Counted recent_[kRecent];

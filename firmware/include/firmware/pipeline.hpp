@@ -38,6 +38,7 @@ struct PipelineConfig {
   RefineParams refine;
   SplitParams split;
   TrackParams track;
+  int count_confirm_frames = 1;  // Counter::init's confirm_frames
 };
 
 struct FrameIn {

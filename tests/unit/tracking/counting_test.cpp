@@ -117,6 +117,29 @@ TEST(TrackCounting, LingeringAndUTurnInsideTheBandCountNothing) {
   EXPECT_EQ(t.out, 1);
 }
 
+TEST(TrackCounting, WithConfirmFramesAPokePastTheBandThatComesBackCountsNothing) {
+  const CountLineDef l = door();
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0, 3));
+  // Out side; one frame 350 mm past the line (a track overshooting a U-turn), back inside the band,
+  // then out again: nothing was crossed for good.
+  Totals t = walk(*c, 1, {5000, 4400, 3650, 3850, 4100, 4400});
+  EXPECT_EQ(t.in + t.out, 0);
+  // A real crossing counts on its third frame beyond the band (dips inside the band don't undo it).
+  c->begin_frame();
+  t = walk(*c, 2, {5000, 4400, 3600, 3800, 3650});
+  EXPECT_EQ(t.in, 0) << "only two frames beyond the band so far";
+  t = walk(*c, 2, {3500});
+  EXPECT_EQ(t.in, 1);
+  EXPECT_EQ(t.out, 0);
+  // The same poke with confirm_frames 1 counts an "in" and an "out".
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0, 1));
+  t = walk(*c, 3, {5000, 4400, 3650, 3850, 4100, 4400});
+  EXPECT_EQ(t.in, 1);
+  EXPECT_EQ(t.out, 1);
+  EXPECT_FALSE(c->init(&l, 1, nullptr, 0, 0));
+}
+
 TEST(TrackCounting, PassingBesideTheSegmentDoesNotCount) {
   const CountLineDef l = door();
   auto c = std::make_unique<Counter>();
