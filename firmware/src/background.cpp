@@ -276,32 +276,48 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
 #if HC_HAVE_V4
   if (s.v4) exceed = exceed_row_v4, update = update_row_v4;
 #endif
-  std::uint32_t count = 0;
   std::uint8_t* f = s.exceed.get();
   std::uint8_t* fs = s.pixel_fg.get();
-  for (int y = 0; y < s.h; ++y) {
-    const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
-    const std::uint8_t* in = frame.row(y);
-    exceed(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
-    std::uint8_t* mask = fg_mask.row(y);
-    if (s.c == 3) {
-      count += static_cast<std::uint32_t>(combine_row3(f, mask, s.w));
-      expand_row3(mask, fs, s.w);
-    } else {
-      count += static_cast<std::uint32_t>(combine_row1(f, mask, s.w));
+  const auto classify = [&](bool update_model) {
+    std::uint32_t count = 0;
+    for (int y = 0; y < s.h; ++y) {
+      const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
+      const std::uint8_t* in = frame.row(y);
+      exceed(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
+      std::uint8_t* mask = fg_mask.row(y);
+      if (s.c == 3) {
+        count += static_cast<std::uint32_t>(combine_row3(f, mask, s.w));
+        if (update_model) expand_row3(mask, fs, s.w);
+      } else {
+        count += static_cast<std::uint32_t>(combine_row1(f, mask, s.w));
+      }
+      if (update_model)
+        update(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
+               p.rate_shift_bg, p.rate_shift_fg);
     }
-    update(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
-           p.rate_shift_bg, p.rate_shift_fg);
-  }
+    return count;
+  };
+  std::uint32_t count = classify(true);
   s.fg_px = count;
-  // A global change (gain step, lights switched): most pixels foreground at once for a few frames.
+  // A global change (gain step, lights switched): most pixels foreground at once. A gain step is
+  // recognised in its first frame (the scaled model explains the frame) and this frame is classified
+  // again with the scaled model; anything else must last global_change_frames frames, then relearns.
+  // Until then the frame's mask is cleared: a frame that is mostly "foreground" shows no people,
+  // only the change (left in, it starts dozens of false tracks).
   const std::uint64_t npx = static_cast<std::uint64_t>(s.w) * s.h;
   if (p.global_change_frames > 0 && static_cast<std::uint64_t>(count) * 100 > npx * p.global_change_pct) {
+    if (rescale_gain(frame)) {
+      ++s.global_changes;
+      s.global_run = 0;
+      s.fg_px = classify(false);
+      return;
+    }
     if (++s.global_run >= p.global_change_frames) {
       ++s.global_changes;
-      if (!rescale_gain(frame)) relearn();  // a gain step is followed at once; anything else relearns
-      s.global_run = 0;
+      relearn();
     }
+    for (int y = 0; y < s.h; ++y) std::memset(fg_mask.row(y), kLabelBackground, static_cast<std::size_t>(s.w));
+    s.fg_px = 0;
   } else {
     s.global_run = 0;
   }

@@ -14,9 +14,10 @@ struct BackgroundParams {
   int min_threshold = 12;        // grey levels: the adaptive threshold never goes below this
   int k_sigma_q4 = 48;           // threshold = k * spread, k in 1/16 (48 = 3.0)
   int learn_step = 8;            // grey levels per frame the running median moves at the start of learning
-  int global_change_pct = 70;    // this share of pixels foreground at once = a global change (gain step)
-  int global_change_frames = 3;  // ... for this many frames in a row: a gain step is followed by
-                                 // scaling the model; any other global change relearns (0 = never)
+  int global_change_pct = 70;    // this share of pixels foreground at once = a global change; its mask is
+                                 // cleared. A gain step (the model scaled per channel explains the frame)
+                                 // is followed at once by scaling the model and reclassifying the frame;
+  int global_change_frames = 3;  // any other global change relearns after this many frames in a row (0 = never)
 };
 
 // Contract (implemented by the vision issue): init() once; apply() classifies each pixel of

@@ -108,6 +108,9 @@ TEST(FrontBackground, FollowsSlowDriftAndRecoversFromGainStep) {
   int recovered_at = -1;
   for (int i = 0; i < 150; ++i) {
     bm.apply(sc.frame(30 + 45).cview(), mask.view());
+    if (i < p.global_change_frames) {
+      EXPECT_EQ(count_fg(mask), 0) << "frame " << i << " of an unexplained global change: mask cleared";
+    }
     if (recovered_at < 0 && !bm.learning() && i > 3 && count_fg(mask) < kW * kH / 100) recovered_at = i;
   }
   EXPECT_EQ(bm.global_changes(), before + 1);
@@ -144,7 +147,7 @@ TEST(FrontBackground, CameraGainStepIsFollowedWithinFramesWithoutRelearning) {
   EXPECT_EQ(bm.gain_rescales(), 1u);
   EXPECT_EQ(bm.global_changes(), 1u);
   ASSERT_GE(frames_to_recover, 0);
-  EXPECT_LE(frames_to_recover, p.global_change_frames + 1);
+  EXPECT_EQ(frames_to_recover, 0) << "the frame of the step itself is classified with the scaled model";
   EXPECT_GT(count_fg(mask, 10, 10, 26, 26), 16 * 16 * 9 / 10) << "the object is still foreground";
 }
 
