@@ -62,6 +62,16 @@ static const KeyDesc kVisionKeys[] = {
      "the depth test applies only where the background is nearer than this; farther, people stand too little in front of it to tell, mm (0 = everywhere)"},
     {"vision.bg_depth.margin_pct", KeyType::integer, "0", 0, 100, nullptr,
      "... and at least this share of the background's disparity, %"},
+    {"vision.ghost.enabled", KeyType::boolean, "true", 0, 0, nullptr,
+     "a region that is the background surface lit again (the floor under the shadow of someone who stood still while the background learned, once they leave) is no person: it is dropped and taken into the background at once (needs vision.bg_depth.enabled)"},
+    {"vision.ghost.surface_pct", KeyType::integer, "10", 0, 100, nullptr,
+     "such a region's mean disparity is at most this much above the background's there, %"},
+    {"vision.ghost.min_gain", KeyType::real, "1.0625", 1.0, 4.0, nullptr,
+     "... and it is at least this many times brighter than the background (at most 1 / vision.shadow.gamma darker turned round: 3x)"},
+    {"vision.ghost.frames", KeyType::integer, "8", 1, 1000, nullptr,
+     "... frames in a row at the same place (a ghost stays put; a bright part of a walking person moves on), frames"},
+    {"vision.ghost.max_chroma", KeyType::real, "0.375", 0, 8, nullptr,
+     "... with the background's chromaticity: 8 x sum over channels of |I_c / sum I - B_c / sum B| at most this"},
 };
 
 std::span<const KeyDesc> vision_keys() { return kVisionKeys; }
@@ -105,6 +115,11 @@ bool apply_vision_keys(const Config& cfg, fw::PipelineConfig& out, std::string& 
   out.bg_depth.margin_q4 = static_cast<int>(std::lround(cfg.get_real("vision.bg_depth.margin_px") * 16));
   out.bg_depth.margin_pct = static_cast<int>(cfg.get_int("vision.bg_depth.margin_pct"));
   out.bg_depth_max_range_mm = static_cast<double>(cfg.get_int("vision.bg_depth.max_range_mm"));
+  out.ghost.enabled = cfg.get_bool("vision.ghost.enabled");
+  out.ghost.surface_pct = static_cast<int>(cfg.get_int("vision.ghost.surface_pct"));
+  out.ghost.frames = static_cast<int>(cfg.get_int("vision.ghost.frames"));
+  out.ghost.min_gain_q8 = static_cast<int>(std::lround(cfg.get_real("vision.ghost.min_gain") * 256));
+  out.ghost.max_chroma_q8 = static_cast<int>(std::lround(cfg.get_real("vision.ghost.max_chroma") * 256));
   return true;
 }
 

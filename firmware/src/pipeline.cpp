@@ -25,6 +25,8 @@ class PipelineImpl {
   StaticImage<std::uint16_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> disparity_q4, bg_disparity_q4;
   bool bg_disparity_valid = false;   // matched since learning last ended
   std::uint32_t bg_depth_dropped = 0;
+  std::uint32_t ghost_regions = 0;  // since init
+  GhostPlaces ghost_places;
   Region regions[hc::cap::kMaxRegions];
   Measurement meas[hc::cap::kMaxMeasurements];
   int n_regions = 0, n_merged = 0, n_meas = 0;
@@ -151,6 +153,26 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
       for (int i = 0; i < p.n_regions; ++i)
         p.regions[i].disparity_q8 = refine_disparity_q8(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(),
                                                         p.regions[i], p.cfg.refine);
+    if (p.cfg.ghost.enabled && p.cfg.bg_depth.enabled && p.bg_disparity_valid) {
+      int kept = 0;
+      p.ghost_places.begin_frame();
+      for (int i = 0; i < p.n_regions; ++i) {
+        const Region r = p.regions[i];
+        if (r.n_px >= p.cfg.label.min_region_px &&
+            is_revealed_surface(in.left, p.bg_left.background(), p.disparity_q4.view(), p.bg_disparity_q4.view(), r,
+                                p.cfg.ghost) &&
+            p.ghost_places.confirm(r, p.cfg.ghost.frames)) {
+          p.bg_left.absorb(in.left, p.mask_left.view(), r.min_u, r.min_v, r.max_u, r.max_v);
+          const int d_px = (r.disparity_q8 + 128) >> 8;  // the same patch in the right image
+          p.bg_right.absorb(in.right, p.mask_right.view(), r.min_u - d_px - 1, r.min_v, r.max_u - d_px + 1, r.max_v);
+          ++p.ghost_regions;
+          continue;
+        }
+        p.regions[kept++] = r;
+      }
+      p.ghost_places.end_frame();
+      p.n_regions = kept;
+    }
     p.n_meas = measure_regions(p.geo, p.cfg.label, p.regions, p.n_regions, p.meas, hc::cap::kMaxMeasurements,
                                &out.dropped_measurements, &p.n_merged);
     if (p.cfg.track.colour_sigma > 0)
@@ -267,6 +289,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
   d.handovers = p.counter.handovers();
   d.reidentified = p.tracker.reidentified();
   d.pending_dropped = p.counter.pending_dropped();
+  d.ghost_regions = p.ghost_regions;
   return d;
 }
 

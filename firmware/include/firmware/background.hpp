@@ -40,6 +40,11 @@ class BackgroundModel {
   void apply(ImageView<const std::uint8_t> frame, ImageView<std::uint8_t> fg_mask);
   ImageView<const std::uint8_t> background() const;
   void relearn();
+  // Takes the frame's pixels inside the box [x0, x1] x [y0, y1] that fg_mask marks as the background
+  // there at once (spread kept): a region judged to be background (ghost.hpp) is not left to the slow
+  // foreground rate. Returns the pixels taken.
+  std::uint32_t absorb(ImageView<const std::uint8_t> frame, ImageView<const std::uint8_t> fg_mask, int x0, int y0,
+                       int x1, int y1);
   bool learning() const;
   std::uint32_t global_changes() const;  // global changes (most pixels foreground for a few frames) since init
   std::uint32_t gain_rescales() const;   // of them, gain steps followed by scaling the model; the rest relearn

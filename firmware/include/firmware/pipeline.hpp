@@ -6,6 +6,7 @@
 #include "firmware/background.hpp"
 #include "firmware/bg_depth.hpp"
 #include "firmware/counting.hpp"
+#include "firmware/ghost.hpp"
 #include "firmware/image.hpp"
 #include "firmware/labeling.hpp"
 #include "firmware/refine.hpp"
@@ -33,7 +34,8 @@ struct PipelineConfig {
   StereoParams stereo;
   SubpixelParams subpixel;
   BgDepthParams bg_depth;
-  double bg_depth_max_range_mm = 0;  // the depth test applies where the background is nearer (0 = everywhere)
+  double bg_depth_max_range_mm = 0;
+  GhostParams ghost;  // the depth test applies where the background is nearer (0 = everywhere)
   LabelParams label;
   RefineParams refine;
   SplitParams split;
@@ -98,6 +100,7 @@ struct PipelineDiagnostics {
   std::uint32_t handovers = 0;          // since init: line sides handed to a new track (ID switch)
   std::uint32_t reidentified = 0;       // since init: new tracks that took the id of one given up nearby
   std::uint32_t pending_dropped = 0;    // since init: crossings made while predicted only, never confirmed
+  std::uint32_t ghost_regions = 0;      // since init: regions that were the background lit again (ghost.hpp), absorbed
 };
 
 enum class PipelineStatus : std::uint8_t { ok = 0, bad_geometry, too_large, bad_parameter };

@@ -1,0 +1,85 @@
+// firmware/src/ghost.cpp — the revealed-surface test of ghost.hpp, on sums over a region's pixels.
+#include "firmware/ghost.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+
+namespace hc::fw {
+
+bool is_revealed_surface(ImageView<const std::uint8_t> frame, ImageView<const std::uint8_t> background,
+                         ImageView<const std::uint16_t> disparity_q4, ImageView<const std::uint16_t> bg_disparity_q4,
+                         const Region& r, const GhostParams& p) {
+  if (!p.enabled || !frame.valid() || !background.valid() || !disparity_q4.valid() || !bg_disparity_q4.valid() ||
+      r.disparity_q8 <= 0 || frame.channels != background.channels || frame.width != background.width ||
+      frame.height != background.height)
+    return false;
+  const int ch = frame.channels;
+  const int y0 = std::max<int>(0, r.min_v), y1 = std::min<int>(disparity_q4.height - 1, r.max_v);
+  const int x0 = std::max<int>(0, r.min_u), x1 = std::min<int>(disparity_q4.width - 1, r.max_u);
+  const std::int32_t d_q4 = (r.disparity_q8 + 8) / 16;
+  std::int64_t sum_i[3] = {0, 0, 0}, sum_b[3] = {0, 0, 0};
+  std::int64_t n = 0, n_known = 0, sum_d = 0, sum_bd = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint16_t* d = disparity_q4.row(y);
+    const std::uint16_t* bd = bg_disparity_q4.row(y);
+    const std::uint8_t* im = frame.row(y);
+    const std::uint8_t* bg = background.row(y);
+    for (int x = x0; x <= x1; ++x) {
+      if (d[x] == 0 || std::abs(static_cast<std::int32_t>(d[x]) - d_q4) > p.tolerance_q4) continue;
+      ++n;
+      for (int c = 0; c < 3; ++c) {
+        const int k = x * ch + (ch == 3 ? c : 0);
+        sum_i[c] += im[k];
+        sum_b[c] += bg[k];
+      }
+      if (bd[x] != 0) {
+        ++n_known;
+        sum_d += d[x];
+        sum_bd += bd[x];
+      }
+    }
+  }
+  if (n == 0 || n_known * 100 < n * p.min_known_pct) return false;
+  // On the surface: mean d <= mean bd * (1 + surface_pct / 100).
+  if (sum_d * 100 > sum_bd * (100 + p.surface_pct)) return false;
+  // Lit: min_gain <= sum I / sum B <= max_gain.
+  const std::int64_t li = sum_i[0] + sum_i[1] + sum_i[2], lb = sum_b[0] + sum_b[1] + sum_b[2];
+  if (lb <= 0 || li * 256 < lb * p.min_gain_q8 || li * 256 > lb * p.max_gain_q8) return false;
+  if (ch != 3) return true;
+  // Same chromaticity: 8 * 256 * sum_c |I_c lb - B_c li| / (li lb) <= max_chroma_q8.
+  std::int64_t dev = 0;
+  for (int c = 0; c < 3; ++c) dev += std::llabs(sum_i[c] * lb - sum_b[c] * li);
+  // li * lb < (640*480*765)^2 ~ 5.6e16: dev * 2048 would overflow for huge regions, so compare in steps.
+  return dev / li * 2048 / lb <= p.max_chroma_q8;
+}
+
+void GhostPlaces::begin_frame() {
+  for (Place& p : places_) p.seen = false;
+}
+
+bool GhostPlaces::confirm(const Region& r, int frames) {
+  constexpr std::int32_t kMoveQ4 = kGhostMovePx * 16;
+  Place* empty = nullptr;
+  for (Place& p : places_) {
+    if (p.frames == 0) {
+      if (!empty) empty = &p;
+      continue;
+    }
+    if (p.seen || std::abs(p.u_q4 - r.cog_u_q4) > kMoveQ4 || std::abs(p.v_q4 - r.cog_v_q4) > kMoveQ4) continue;
+    p.seen = true;
+    p.misses = 0;
+    ++p.frames;
+    p.u_q4 = r.cog_u_q4, p.v_q4 = r.cog_v_q4;
+    return p.frames >= frames;
+  }
+  if (!empty) return false;
+  *empty = Place{r.cog_u_q4, r.cog_v_q4, 1, 0, true};
+  return frames <= 1;
+}
+
+void GhostPlaces::end_frame() {
+  for (Place& p : places_)
+    if (p.frames > 0 && !p.seen && ++p.misses > kGhostMaxMisses) p = Place{};
+}
+
+}  // namespace hc::fw

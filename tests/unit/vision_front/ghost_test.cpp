@@ -1,0 +1,142 @@
+// tests/unit/vision_front/ghost_test.cpp — revealed-surface regions (a learned shadow gone): the test, the places, absorb.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "firmware/background.hpp"
+#include "firmware/ghost.hpp"
+#include "front_util.hpp"
+
+namespace hc::fw {
+namespace {
+
+using hc::test::Img;
+constexpr int kW = 64, kH = 48;
+
+// A floor with a learned background (colour texture) at disparity 40/16 px; a patch of the frame is
+// `gain` times the background with the colour scaled per channel by `tint` (1 = same chromaticity),
+// at disparity `d_q4`.
+struct Scene {
+  Img<std::uint8_t> bg{kW, kH, 3}, frame{kW, kH, 3};
+  Img<std::uint16_t> disp{kW, kH, 1, 0}, bg_disp{kW, kH, 1, 40};
+  Region r;
+  Scene(double gain, const double tint[3], int d_q4) {
+    hc::test::Texture tex(3);
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const int v = 40 + tex.sample(x + 100 * c, y) / 3;
+          bg.at(x, y, c) = static_cast<std::uint8_t>(v);
+          frame.at(x, y, c) = static_cast<std::uint8_t>(v);
+        }
+    for (int y = 20; y < 30; ++y)
+      for (int x = 20; x < 34; ++x) {
+        for (int c = 0; c < 3; ++c)
+          frame.at(x, y, c) = static_cast<std::uint8_t>(std::min(255.0, bg.at(x, y, c) * gain * tint[c]));
+        disp.at(x, y) = static_cast<std::uint16_t>(d_q4);
+      }
+    r.n_px = 140;
+    r.min_u = 20, r.max_u = 33, r.min_v = 20, r.max_v = 29;
+    r.cog_u_q4 = 27 * 16, r.cog_v_q4 = 25 * 16;
+    r.disparity_q8 = d_q4 * 16;
+  }
+  bool test(const GhostParams& p = {}) const {
+    return is_revealed_surface(frame.cview(), bg.cview(), disp.cview(), bg_disp.cview(), r, p);
+  }
+};
+
+constexpr double kSame[3] = {1, 1, 1};
+
+TEST(FrontGhost, TheFloorLitAgainAtItsOwnDepthIsASurface) {
+  EXPECT_TRUE(Scene(1.6, kSame, 41).test()) << "a shadow of 1/1.6 gone, disparity 1/40 above the floor's";
+}
+
+TEST(FrontGhost, SomethingInFrontOfTheSurfaceIsNot) {
+  EXPECT_FALSE(Scene(1.6, kSame, 46).test()) << "15 % nearer than the floor: stands in front of it";
+}
+
+TEST(FrontGhost, DarkerOrMuchBrighterOrAnotherColourIsNot) {
+  EXPECT_FALSE(Scene(0.6, kSame, 40).test()) << "darker: a shadow or a person, not a shadow gone";
+  EXPECT_FALSE(Scene(1.02, kSame, 40).test()) << "hardly brighter: noise";
+  const double red[3] = {1.5, 0.8, 0.8};
+  EXPECT_FALSE(Scene(1.5, red, 40).test()) << "brighter but of another colour: something there";
+  GhostParams cone;
+  cone.max_gain_q8 = 384;  // a cone of 1.5x
+  EXPECT_FALSE(Scene(1.6, kSame, 40).test(cone)) << "brighter than the shadow cone allows";
+}
+
+TEST(FrontGhost, DisabledOrWithoutBackgroundDepthNothingIsAGhost) {
+  Scene s(1.6, kSame, 40);
+  GhostParams off;
+  off.enabled = false;
+  EXPECT_FALSE(s.test(off));
+  for (auto& v : s.bg_disp.px) v = 0;  // no background disparity known
+  EXPECT_FALSE(s.test());
+}
+
+TEST(FrontGhost, APlaceIsAGhostOnlyAfterFramesThereAndAMovingOneNever) {
+  Region r;
+  r.cog_u_q4 = 100 * 16, r.cog_v_q4 = 50 * 16;
+  GhostPlaces still;
+  for (int f = 1; f <= 8; ++f) {
+    still.begin_frame();
+    EXPECT_EQ(still.confirm(r, 8), f == 8) << "frame " << f;
+    still.end_frame();
+  }
+  // Walking 3 px a frame: never at one place for long.
+  GhostPlaces walking;
+  for (int f = 0; f < 30; ++f) {
+    walking.begin_frame();
+    r.cog_u_q4 = (100 + 3 * f) * 16;
+    EXPECT_FALSE(walking.confirm(r, 8)) << "frame " << f;
+    walking.end_frame();
+  }
+  // Gaps of up to kGhostMaxMisses frames keep the count; a longer one forgets the place.
+  GhostPlaces gaps;
+  r.cog_u_q4 = 100 * 16;
+  int passes = 0;
+  bool confirmed = false;
+  for (int f = 0; f < 40 && !confirmed; ++f) {
+    gaps.begin_frame();
+    if (f % (kGhostMaxMisses + 1) == 0) {
+      ++passes;
+      confirmed = gaps.confirm(r, 4);
+    }
+    gaps.end_frame();
+  }
+  EXPECT_TRUE(confirmed);
+  EXPECT_EQ(passes, 4);
+  GhostPlaces forgets;
+  for (int f = 0; f < 40; ++f) {
+    forgets.begin_frame();
+    if (f % (kGhostMaxMisses + 2) == 0) {
+      EXPECT_FALSE(forgets.confirm(r, 2)) << "frame " << f;
+    }
+    forgets.end_frame();
+  }
+}
+
+TEST(FrontGhost, AbsorbTakesTheBoxsForegroundIntoTheBackgroundAtOnce) {
+  BackgroundModel bm;
+  BackgroundParams p;
+  p.learn_frames = 4;
+  ASSERT_TRUE(bm.init(kW, kH, 3, p));
+  Scene s(1.6, kSame, 40);
+  Img<std::uint8_t> mask(kW, kH);
+  for (int i = 0; i < p.learn_frames; ++i) bm.apply(s.bg.cview(), mask.view());
+  ASSERT_FALSE(bm.learning());
+  auto fg_in_patch = [&] {
+    int n = 0;
+    for (int y = 20; y < 30; ++y)
+      for (int x = 20; x < 34; ++x) n += mask.at(x, y) != 0;
+    return n;
+  };
+  bm.apply(s.frame.cview(), mask.view());
+  ASSERT_GT(fg_in_patch(), 14 * 10 * 9 / 10) << "the lit patch is foreground";
+  EXPECT_EQ(bm.absorb(s.frame.cview(), mask.cview(), 20, 20, 33, 29), static_cast<std::uint32_t>(fg_in_patch()));
+  bm.apply(s.frame.cview(), mask.view());
+  EXPECT_EQ(fg_in_patch(), 0) << "background from the next frame on";
+}
+
+}  // namespace
+}  // namespace hc::fw
