@@ -61,6 +61,7 @@ struct StereoMatcher::State {
   std::unique_ptr<std::int16_t[]> dinv;        // dp: kInvalidCost for padding lanes d >= max_disparity
   std::unique_ptr<std::int16_t[]> rbest_c, rbest_d;  // w + dp: right-to-left winner, [w - 1 - xr]
   std::unique_ptr<std::uint16_t[]> rbest_key;   // w + dp: the same as keys (at most 64 disparities)
+  std::uint16_t reject_key[kKeyCostCap + 1] = {};  // uniqueness test on keys (SpanArgs::reject_key)
   std::unique_ptr<std::int16_t[]> best_d;      // w: winner of the row's pixels, -1 none / rejected
   std::unique_ptr<std::int16_t[]> runs;        // h rows of runs_stride: [start, end] pairs of each row's spans (step 1)
   std::unique_ptr<std::int16_t[]> n_runs;      // h: spans per row
@@ -127,6 +128,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
       !s->rbest_key || !s->best_d || !s->runs || !s->n_runs)
     return false;
   for (int d = 0; d < s->dp; ++d) s->dinv[d] = d < p.max_disparity ? 0 : kInvalidCost;
+  make_reject_keys(p.uniqueness_pct, s->reject_key);
   s_ = std::move(s);
   return true;
 }
@@ -362,6 +364,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
   a.r = r;
   a.nd = nd;
   a.uniq = s.p.uniqueness_pct;
+  a.reject_key = s.reject_key;
 
   for (int y = ymin; y <= ymax; ++y) {
     hamming(y + r);  // the row entering the window of row y

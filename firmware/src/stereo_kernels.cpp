@@ -72,6 +72,15 @@ struct ExcludeTable {
 constexpr ExcludeTable kExcludeTable{};
 // kExclude[kExcludeCentre - best + d] = 0xFFFF exactly for d in best - 1 .. best + 1.
 constexpr const std::uint16_t* kExclude = kExcludeTable.v;
+// Is any lane of a comparison result set?
+HC_INL bool any_lane(VecI16 m) {
+  typedef std::int16_t VecI16x8 __attribute__((vector_size(16)));
+  const VecI16x8 half = __builtin_shufflevector(m, m, 0, 1, 2, 3, 4, 5, 6, 7) |
+                        __builtin_shufflevector(m, m, 8, 9, 10, 11, 12, 13, 14, 15);
+  std::uint64_t q[2];
+  std::memcpy(q, &half, sizeof q);
+  return (q[0] | q[1]) != 0;
+}
 // Lanes moved up by one: lane 0 takes lane 15 of `below`.
 template <typename V>
 HC_INL V shift_up(V below, V v) {
@@ -96,8 +105,8 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
   // For pixels whose keys were exact it runs kLag pixels later, from costs kept in a ring: the
   // next pixels' vector work then does not wait behind this pixel's chain of scalar steps
   // (winner -> cost loads -> division -> output).
-  const auto finish = [&a](int x, int best, int c0, int sc, const std::int16_t* cost) {
-    if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
+  const auto finish = [&a](int x, int best, int c0, bool reject, const std::int16_t* cost) {
+    if (reject) {
       a.bd[x] = -1;
       return;
     }
@@ -115,7 +124,8 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
   };
   constexpr int kLag = 4;  // a power of two
   struct Pending {
-    int x, best, c0, sc;
+    int x, best, c0;
+    bool reject;
   };
   alignas(32) std::int16_t ring[kKeys ? kLag : 1][kCap * kLanes];
   Pending pending[kKeys ? kLag : 1];
@@ -178,22 +188,26 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       const int k0 = hmin(vk)[0];
       best = k0 & ((1 << kKeyDispBits) - 1);
       c0 = k0 >> kKeyDispBits;
-      // Second best: the winner's lanes d - 1 .. d + 1 masked out by a sliding window of kExclude.
-      VecU16 vs = no_key;
+      // Uniqueness without the second best's value: rejected exactly when a key of a disparity
+      // more than one away from the winner is at most reject_key[c0] (cost T, any d; T the largest
+      // second-best cost that fails the margin). The winner's lanes d - 1 .. d + 1 are masked out
+      // by a sliding window of kExclude. reject_key[c0] is 0 where c0 or T reaches kKeyCostCap:
+      // then the exact search below decides.
+      const std::uint16_t tk = a.reject_key[c0];
       const std::uint16_t* ex = kExclude + kExcludeCentre - best;
-      for (int k = 0; k < nb; ++k) vs = vmin(vs, key[k] | load(ex + k * kLanes));
-      const int ks = hmin(vs)[0];
-      sc = ks >> kKeyDispBits;
-      exact = c0 < kKeyCostCap && sc < kKeyCostCap;
+      VecU16 vs = key[0] | load(ex);
+      for (int k = 1; k < nb; ++k) vs = vmin(vs, key[k] | load(ex + k * kLanes));
+      exact = tk != 0;
       if (exact) {
+        const bool reject = any_lane(vs <= (VecU16{} + tk));
         const int slot = n_seen & (kLag - 1);
         if (n_pending == kLag) {  // the oldest pending pixel has this slot
           const Pending& o = pending[slot];
-          finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+          finish(o.x, o.best, o.c0, o.reject, ring[slot]);
           --n_pending;
         }
         for (int k = 0; k < nb; ++k) store(ring[slot] + k * kLanes, m[k]);
-        pending[slot] = Pending{x, best, c0, sc};
+        pending[slot] = Pending{x, best, c0, reject};
         ++n_seen;
         ++n_pending;
         continue;
@@ -230,13 +244,13 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       sc = hmin(vs)[0];
     }
     for (int k = 0; k < nb; ++k) store(costs + k * kLanes, m[k]);
-    finish(x, best, c0, sc, costs);
+    finish(x, best, c0, sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0, costs);
   }
   if constexpr (kKeys)
     for (; n_pending > 0; --n_pending) {
       const int slot = (n_seen - n_pending) & (kLag - 1);
       const Pending& o = pending[slot];
-      finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+      finish(o.x, o.best, o.c0, o.reject, ring[slot]);
     }
   for (int k = 0; k < nb; ++k) {
     if constexpr (kKeys) {

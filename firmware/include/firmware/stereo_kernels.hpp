@@ -48,6 +48,9 @@ struct SpanArgs {
   std::uint16_t* out = nullptr;             // [x], disparity x 16
   int dp = 0, r = 0, nd = 0, uniq = 0;
   int x0 = 0, x1 = -1;
+  // At most 64 disparities: [c0] for a winner's cost c0 < 1024, the key (T << 6) | 63 of the largest
+  // second-best cost T with (T - c0) * 100 <= uniq * c0 (0 where c0 or T reaches kKeyCostCap).
+  const std::uint16_t* reject_key = nullptr;
 };
 void match_span(const SpanArgs& a, int nb);
 
@@ -61,5 +64,12 @@ inline int key_disparity(std::uint16_t key) {
   return (key >> kKeyDispBits) < kKeyCostCap ? (key & ((1 << kKeyDispBits) - 1)) : -2;
 }
 inline bool uses_keys(int nb) { return nb <= 4; }
+// The reject_key table of SpanArgs for a uniqueness margin (kKeyCostCap + 1 entries).
+inline void make_reject_keys(int uniq_pct, std::uint16_t* keys) {
+  for (int c0 = 0; c0 <= kKeyCostCap; ++c0) {
+    const int t = c0 * (100 + uniq_pct) / 100;  // the largest T with (T - c0) * 100 <= uniq * c0
+    keys[c0] = static_cast<std::uint16_t>(c0 < kKeyCostCap && t < kKeyCostCap ? (t << kKeyDispBits) | ((1 << kKeyDispBits) - 1) : 0);
+  }
+}
 
 }  // namespace hc::fw
