@@ -6,10 +6,12 @@
 // 16-sample vectors live only inside always-inlined helpers and HC_VEC kernels (no vector crosses a call).
 #pragma GCC diagnostic ignored "-Wpsabi"
 #include <algorithm>
+#include <bit>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <new>
+#include <utility>
 
 #include "firmware/background.hpp"
 #include "firmware/capacity.hpp"
@@ -98,6 +100,22 @@ HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restri
   }
 }
 
+// The threshold test of N samples in 16-bit lanes (whole k, see exceed_impl): all ones where
+// |I - B| > max(min_threshold, k * spread).
+template <int N>
+struct ExceedConsts {
+  typename Lanes<N>::U16 k, thr_min, sp_max, all;
+};
+template <int N>
+inline __attribute__((always_inline)) typename Lanes<N>::U16 exceeds(typename Lanes<N>::U16 a, typename Lanes<N>::U16 b0,
+                                                                    typename Lanes<N>::U16 s0, const ExceedConsts<N>& c) {
+  typedef typename Lanes<N>::U16 VecU16;
+  const VecU16 ad = (a > b0 ? a : b0) - (a < b0 ? a : b0);  // |I - B| as max - min
+  VecU16 thr = s0 > c.sp_max ? c.all : s0 * c.k;
+  thr = thr > c.thr_min ? thr : c.thr_min;
+  return reinterpret_cast<VecU16>(ad > thr);
+}
+
 // Pass A: per sample, outside the adaptive threshold? With a whole k (k_q4 a multiple of 16, the
 // default 3.0) the threshold k * spread is a 16-bit product saturated at 0xFFFF (which no |I - B| <=
 // 0xFF00 exceeds, like the exact product), so sixteen samples go per step in 16-bit lanes.
@@ -113,7 +131,8 @@ inline __attribute__((always_inline)) void exceed_impl(const std::uint8_t* __res
     typedef typename Lanes<N>::U16 VecU16;
     typedef typename Lanes<N>::U8 VecU8;
     const VecU16 kv = VecU16{} + k16, thr_min = VecU16{} + thr16, sp_max = VecU16{} + sp_max16;
-    const VecU16 all = VecU16{} + all16, one = VecU16{} + one16;
+    const VecU16 one = VecU16{} + one16;
+    const ExceedConsts<N> ec{kv, thr_min, sp_max, VecU16{} + all16};
     for (; i + N <= n; i += N) {
       VecU8 in8;
       VecU16 b0, s0;
@@ -121,10 +140,7 @@ inline __attribute__((always_inline)) void exceed_impl(const std::uint8_t* __res
       std::memcpy(&b0, bg + i, sizeof b0);
       std::memcpy(&s0, sp + i, sizeof s0);
       const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
-      const VecU16 ad = (a > b0 ? a : b0) - (a < b0 ? a : b0);  // |I - B| as max - min
-      VecU16 thr = s0 > sp_max ? all : s0 * kv;
-      thr = thr > thr_min ? thr : thr_min;
-      const VecU8 e = __builtin_convertvector(reinterpret_cast<VecU16>(ad > thr) & one, VecU8);
+      const VecU8 e = __builtin_convertvector(exceeds(a, b0, s0, ec) & one, VecU8);
       std::memcpy(f + i, &e, sizeof e);
     }
   }
@@ -154,6 +170,26 @@ inline __attribute__((always_inline)) V round_shift(V d, V m, int s) {
   return s == 0 ? d : static_cast<V>(((m >> (s - 1)) + 1) >> 1);
 }
 
+// The update of N samples (see update_impl): fg all ones where the sample's pixel is foreground.
+template <int N>
+inline __attribute__((always_inline)) void update_vec(typename Lanes<N>::U16 a, typename Lanes<N>::U16 b0,
+                                                      typename Lanes<N>::U16 s0, typename Lanes<N>::U16 fg, int sb, int sf,
+                                                      typename Lanes<N>::U16& b, typename Lanes<N>::U16& s1) {
+  typedef typename Lanes<N>::U16 VecU16;
+  const VecU16 lo = a < b0 ? a : b0;
+  const VecU16 up = reinterpret_cast<VecU16>(lo == b0);  // I >= B
+  const VecU16 d = (a > b0 ? a : b0) - lo;                 // |I - B|, >= 1 where !up
+  const VecU16 m = d + ~up;  // up is all ones where I >= B: m = d there, d - 1 elsewhere
+  const VecU16 step = fg ? round_shift(d, m, sf) : round_shift(d, m, sb);
+  b = up ? b0 + step : b0 - step;
+  // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude:
+  // s - (((s - d - 1) >> sb) + 1) = s + ~((~(d - s)) >> sb), i.e. both cases are
+  // s + ((((d - s) ^ n) >> sb) ^ n) with n all ones where d < s.
+  const VecU16 shrink = reinterpret_cast<VecU16>(d < s0);
+  const VecU16 s_new = s0 + ((((d - s0) ^ shrink) >> sb) ^ shrink);
+  s1 = fg ? s0 : s_new;
+}
+
 // Pass C: per sample update; fs[i] is 0xFF where the sample's pixel is foreground, else 0. Sixteen samples
 // per step in 16-bit lanes: |I - B| and the steps are computed as magnitudes with a sign (the
 // background never leaves [0, 0xFF00]: each step is at most the distance to I, so no clamp), the
@@ -176,19 +212,9 @@ inline __attribute__((always_inline)) void update_impl(const std::uint8_t* __res
     const VecU16 a = __builtin_convertvector(in8, VecU16) << 8;
     // fs is 0 or 0xFF (the mask's labels): sign extension makes the lane mask.
     const VecU16 fg = reinterpret_cast<VecU16>(__builtin_convertvector(reinterpret_cast<VecS8>(fs8), VecS16));
-    const VecU16 lo = a < b0 ? a : b0;
-    const VecU16 up = reinterpret_cast<VecU16>(lo == b0);  // I >= B
-    const VecU16 d = (a > b0 ? a : b0) - lo;                 // |I - B|, >= 1 where !up
-    const VecU16 m = d + ~up;  // up is all ones where I >= B: m = d there, d - 1 elsewhere
-    const VecU16 step = fg ? round_shift(d, m, sf) : round_shift(d, m, sb);
-    const VecU16 b = up ? b0 + step : b0 - step;
+    VecU16 b, s1;
+    update_vec<N>(a, b0, s0, fg, sb, sf, b, s1);
     b8 = __builtin_convertvector((b + 128) >> 8, VecU8);
-    // Spread (background pixels): s + ((|I - B| - s) >> sb), the negative case as a magnitude:
-    // s - (((s - d - 1) >> sb) + 1) = s + ~((~(d - s)) >> sb), i.e. both cases are
-    // s + ((((d - s) ^ n) >> sb) ^ n) with n all ones where d < s.
-    const VecU16 shrink = reinterpret_cast<VecU16>(d < s0);
-    const VecU16 s_new = s0 + ((((d - s0) ^ shrink) >> sb) ^ shrink);
-    const VecU16 s1 = fg ? s0 : s_new;
     std::memcpy(bg + i, &b, sizeof b);
     std::memcpy(sp + i, &s1, sizeof s1);
     std::memcpy(bg8 + i, &b8, sizeof b8);
@@ -213,6 +239,74 @@ HC_VEC void update_row(const std::uint8_t* __restrict in, std::uint16_t* __restr
 HC_V4 void update_row_v4(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
                          std::uint8_t* __restrict bg8, const std::uint8_t* __restrict fs, int n, int sb, int sf) {
   update_impl<32>(in, bg, sp, bg8, fs, n, sb, sf);
+}
+#endif
+
+#if HC_HAVE_V4
+// Passes A, B and C at once for three channels, 32 pixels (96 samples, three 32-lane vectors) per
+// step: the pixel's "any channel exceeds" and its expansion back to the samples are fixed lane
+// permutations (one or two vpermt2w each) instead of passes over byte arrays, and |I - B| and the
+// loads are shared by the test and the update. Same arithmetic (exceeds, update_vec) as the passes.
+// Returns the foreground pixels among the first px_done = (w / 32) * 32; the caller does the rest.
+constexpr int kFusedPx = 32;
+typedef Lanes<kFusedPx>::U16 FusedU16;
+typedef Lanes<kFusedPx>::S16 FusedS16;
+// Lane p of the result is sample 3 p + C of the three vectors e0 | e1 | e2 (two-source permutes).
+constexpr int pick01(int p, int c) { return 3 * p + c < 64 ? 3 * p + c : 0; }
+constexpr int pick2(int p, int c) { return 3 * p + c < 64 ? p : 32 + (3 * p + c - 64); }
+template <int C, std::size_t... P>
+inline __attribute__((always_inline)) FusedS16 channel_lanes(FusedS16 e0, FusedS16 e1, FusedS16 e2, std::index_sequence<P...>) {
+  const FusedS16 t = __builtin_shufflevector(e0, e1, pick01(P, C)...);
+  return __builtin_shufflevector(t, e2, pick2(P, C)...);
+}
+// Sample lane i of vector J (sample 32 J + i) takes its pixel's flag, lane (32 J + i) / 3 of f.
+template <int J, std::size_t... I>
+inline __attribute__((always_inline)) FusedS16 sample_lanes(FusedS16 f, std::index_sequence<I...>) {
+  return __builtin_shufflevector(f, f, (kFusedPx * J + static_cast<int>(I)) / 3 ...);
+}
+HC_V4 std::uint32_t classify_update_row3_v4(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg,
+                                            std::uint16_t* __restrict sp, std::uint8_t* __restrict bg8,
+                                            std::uint8_t* __restrict mask, int w, int min_thr_q8, int k, int sb, int sf) {
+  typedef Lanes<kFusedPx>::U8 VecU8;
+  typedef Lanes<kFusedPx>::S8 VecS8;
+  const std::uint16_t sp_max16 = static_cast<std::uint16_t>(k == 0 ? 0xFFFF : 0xFFFF / k);
+  const ExceedConsts<kFusedPx> ec{FusedU16{} + static_cast<std::uint16_t>(k),
+                                  FusedU16{} + static_cast<std::uint16_t>(min_thr_q8), FusedU16{} + sp_max16,
+                                  FusedU16{} + std::uint16_t{0xFFFF}};
+  constexpr auto kPx = std::make_index_sequence<kFusedPx>{};
+  std::uint32_t count = 0;
+  for (int x = 0; x + kFusedPx <= w; x += kFusedPx) {
+    const int i0 = 3 * x;
+    FusedU16 a[3], b0[3], s0[3];
+    FusedS16 e[3];
+    for (int j = 0; j < 3; ++j) {
+      VecU8 in8;
+      std::memcpy(&in8, in + i0 + kFusedPx * j, sizeof in8);
+      std::memcpy(&b0[j], bg + i0 + kFusedPx * j, sizeof b0[j]);
+      std::memcpy(&s0[j], sp + i0 + kFusedPx * j, sizeof s0[j]);
+      a[j] = __builtin_convertvector(in8, FusedU16) << 8;
+      e[j] = reinterpret_cast<FusedS16>(exceeds(a[j], b0[j], s0[j], ec));
+    }
+    // Pixel x + p is foreground when any of its samples 3 p .. 3 p + 2 is.
+    const FusedS16 f = channel_lanes<0>(e[0], e[1], e[2], kPx) | channel_lanes<1>(e[0], e[1], e[2], kPx) |
+                       channel_lanes<2>(e[0], e[1], e[2], kPx);
+    const VecU8 m8 = reinterpret_cast<VecU8>(__builtin_convertvector(f, VecS8));  // 0xFF = kLabelForeground
+    std::memcpy(mask + x, &m8, sizeof m8);
+    std::uint64_t q[4];
+    std::memcpy(q, &m8, sizeof q);
+    count += static_cast<std::uint32_t>(
+        (std::popcount(q[0]) + std::popcount(q[1]) + std::popcount(q[2]) + std::popcount(q[3])) / 8);
+    const FusedS16 fs[3] = {sample_lanes<0>(f, kPx), sample_lanes<1>(f, kPx), sample_lanes<2>(f, kPx)};
+    for (int j = 0; j < 3; ++j) {
+      FusedU16 b, s1;
+      update_vec<kFusedPx>(a[j], b0[j], s0[j], reinterpret_cast<FusedU16>(fs[j]), sb, sf, b, s1);
+      const VecU8 b8 = __builtin_convertvector((b + 128) >> 8, VecU8);
+      std::memcpy(bg + i0 + kFusedPx * j, &b, sizeof b);
+      std::memcpy(sp + i0 + kFusedPx * j, &s1, sizeof s1);
+      std::memcpy(bg8 + i0 + kFusedPx * j, &b8, sizeof b8);
+    }
+  }
+  return count;
 }
 #endif
 
@@ -279,18 +373,32 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
   std::uint32_t count = 0;
   std::uint8_t* f = s.exceed.get();
   std::uint8_t* fs = s.pixel_fg.get();
+  // Three channels, a whole k, on x86-64-v4: the fused kernel, then the passes for the rest of the row.
+  const bool fused = HC_HAVE_V4 && s.v4 && s.c == 3 && p.k_sigma_q4 % 16 == 0;
+  const int fused_px = fused ? s.w / 32 * 32 : 0;
   for (int y = 0; y < s.h; ++y) {
-    const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
+    std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
     const std::uint8_t* in = frame.row(y);
-    exceed(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, rowlen, p.min_threshold << 8, p.k_sigma_q4);
     std::uint8_t* mask = fg_mask.row(y);
-    if (s.c == 3) {
-      count += static_cast<std::uint32_t>(combine_row3(f, mask, s.w));
-      expand_row3(mask, fs, s.w);
-    } else {
-      count += static_cast<std::uint32_t>(combine_row1(f, mask, s.w));
+#if HC_HAVE_V4
+    if (fused_px > 0) {
+      count += classify_update_row3_v4(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, mask, s.w,
+                                       p.min_threshold << 8, p.k_sigma_q4 / 16, p.rate_shift_bg, p.rate_shift_fg);
+      if (fused_px == s.w) continue;
+      in += 3 * fused_px;
+      mask += fused_px;
+      off += 3 * fused_px;
     }
-    update(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, rowlen,
+#endif
+    const int w_rest = s.w - fused_px, n_rest = w_rest * s.c;
+    exceed(in, s.bg_q8.get() + off, s.sp_q8.get() + off, f, n_rest, p.min_threshold << 8, p.k_sigma_q4);
+    if (s.c == 3) {
+      count += static_cast<std::uint32_t>(combine_row3(f, mask, w_rest));
+      expand_row3(mask, fs, w_rest);
+    } else {
+      count += static_cast<std::uint32_t>(combine_row1(f, mask, w_rest));
+    }
+    update(in, s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.c == 3 ? fs : mask, n_rest,
            p.rate_shift_bg, p.rate_shift_fg);
   }
   s.fg_px = count;
