@@ -47,6 +47,7 @@ struct StereoMatcher::State {
   StereoParams p;
   bool ham_v4 = false;  // 512-bit Hamming kernel: the CPU has it (x86-64-v4) and nb is even
   bool ham_bitalg = false;  // ... with the CPU's 16-bit popcount (AVX512-BITALG), any nb
+  bool lr_v4 = false;       // left-right check with 512-bit permutes (x86-64-v4)
   std::unique_ptr<std::uint16_t[]> census_l;   // h rows of w
   std::unique_ptr<std::uint16_t[]> census_rr;  // h rows of (w + dp): right census reversed, [w - 1 - xr]; 0 for xr < 0
   std::unique_ptr<std::uint16_t[]> census_tmp; // w: one right row before reversing
@@ -99,6 +100,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->rstride = width + s->dp;
   s->ham_v4 = hc_cpu_has_v4() && s->nb % 2 == 0;
   s->ham_bitalg = hc_cpu_has_bitalg();
+  s->lr_v4 = hc_cpu_has_v4();
   const std::size_t wd = static_cast<std::size_t>(width) * s->dp;
   const std::size_t wpd = static_cast<std::size_t>(width) + s->dp;
   const std::size_t masks = static_cast<std::size_t>(height) * s->nw;
@@ -118,7 +120,7 @@ bool StereoMatcher::init(int width, int height, const StereoParams& p) {
   s->rbest_c.reset(new (std::nothrow) std::int16_t[wpd]);
   s->rbest_d.reset(new (std::nothrow) std::int16_t[wpd]);
   s->rbest_key.reset(new (std::nothrow) std::uint16_t[wpd]);
-  s->best_d.reset(new (std::nothrow) std::int16_t[width]);
+  s->best_d.reset(new (std::nothrow) std::int16_t[width]());
   // Spans are more than kMergeGap apart, so a row has at most (w + kMergeGap) / (kMergeGap + 1) + 1.
   s->runs_stride = 2 * ((width + kMergeGap) / (kMergeGap + 1) + 1);
   s->runs.reset(new (std::nothrow) std::int16_t[static_cast<std::size_t>(height) * s->runs_stride]);
@@ -437,7 +439,16 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
     if (keys) {
       // Branch-free: a rejected pixel (bd -1) already has out[x] = 0, so it may take any verdict;
       // it reads the key of right pixel x instead.
-      for (int k = 0; k < n_runs; ++k)
+      for (int k = 0; k < n_runs; ++k) {
+        if (s.lr_v4) {
+          if (!lr_check_keys_v4(bd, rk, out, runs[2 * k], runs[2 * k + 1], lr_tol, w, dp)) continue;
+          for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {  // rare: saturated right keys
+            const int best = bd[x];
+            if (best < 0 || key_disparity(rk[-(x - best)]) != -2) continue;
+            if (std::abs(exact_right_best(x - best) - best) > lr_tol) out[x] = 0;
+          }
+          continue;
+        }
         for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {
           const int best = bd[x];
           const int xr = x - std::max(best, 0);
@@ -448,6 +459,7 @@ void StereoMatcher::compute(ImageView<const std::uint8_t> left, ImageView<const 
           const int keep = -static_cast<int>(std::abs(right_best - best) <= lr_tol);
           out[x] = static_cast<std::uint16_t>(out[x] & keep);
         }
+      }
     } else {
       for (int k = 0; k < n_runs; ++k)
         for (int x = runs[2 * k]; x <= runs[2 * k + 1]; ++x) {

@@ -290,6 +290,7 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
 }
 
 #if HC_HAVE_V4
+typedef std::uint16_t VecU16x32lr __attribute__((vector_size(64)));
 // The same with 32 lanes (two blocks) per step; nb even.
 HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
                            std::uint8_t* __restrict out, int a, int b, int nb) {
@@ -349,6 +350,55 @@ void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::
   hamming_bitalg_n(cl, rr, out, a, b, nb);
 }
 bool hc_cpu_has_bitalg() { return hc_cpu_has_v4() && __builtin_cpu_supports("avx512bitalg"); }
+
+// 32 pixels per step: the keys of right pixels x0 - 64 .. x0 + 31 are three vectors (the reversed
+// array holds them in order), and each pixel's key is picked from them by its disparity
+// (vpermt2w) instead of a dependent scalar load. Pixels past b keep their output.
+HC_V4 bool lr_check_keys_v4(const std::int16_t* __restrict bd, const std::uint16_t* __restrict rk,
+                            std::uint16_t* __restrict out, int a, int b, int tol, int w, int dp) {
+  typedef std::int16_t VecI16x32 __attribute__((vector_size(64)));
+  constexpr int kN = 32;
+  const VecI16x32 lane = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15,
+                          16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+  const VecI16x32 zero{}, tolv = zero + static_cast<std::int16_t>(tol), minus2 = zero - 2;
+  const VecI16x32 cap = zero + static_cast<std::int16_t>(kKeyCostCap), dmask = zero + ((1 << kKeyDispBits) - 1);
+  VecI16x32 any_exact = zero;
+  int x = a;
+  // The window rk[-(x0 + 31)] .. rk[-(x0 + 31) + 95] lies in the array (xr >= -(dp - 1), xr <= w - 1).
+  for (; x <= b && x + kN - 1 <= w - 1 && x >= 65 - dp; x += kN) {
+    const std::uint16_t* win = rk - (x + kN - 1);  // entry j: right pixel x + 31 - j
+    VecI16x32 best, o, k0, k1, k2;
+    std::memcpy(&best, bd + x, sizeof best);
+    std::memcpy(&o, out + x, sizeof o);
+    std::memcpy(&k0, win, sizeof k0);
+    std::memcpy(&k1, win + kN, sizeof k1);
+    std::memcpy(&k2, win + 2 * kN, sizeof k2);
+    const VecI16x32 j = (kN - 1 - lane) + (best > zero ? best : zero);  // 0 .. 94
+    const VecI16x32 lo = __builtin_shuffle(k0, k1, j), hi = __builtin_shuffle(k2, k2, j);
+    const VecI16x32 key = j >= zero + static_cast<std::int16_t>(2 * kN) ? hi : lo;
+    const VecI16x32 cost = reinterpret_cast<VecI16x32>(reinterpret_cast<VecU16x32lr>(key) >> kKeyDispBits);
+    const VecI16x32 right_best = cost < cap ? (key & dmask) : minus2;
+    const VecI16x32 inside = lane <= zero + static_cast<std::int16_t>(b - x);
+    const VecI16x32 exact = (right_best == minus2) & (best >= zero) & inside;
+    const VecI16x32 diff = right_best - best;
+    const VecI16x32 keep = ((diff > zero ? diff : -diff) <= tolv) | exact | ~inside;
+    o &= keep;
+    std::memcpy(out + x, &o, sizeof o);
+    any_exact |= exact;
+  }
+  int saturated = 0;
+  for (; x <= b; ++x) {
+    const int best = bd[x];
+    const int right_best = key_disparity(rk[-(x - std::max(best, 0))]);
+    const int exact = (right_best == -2) & (best >= 0);
+    const int keep = (std::abs(right_best - best) <= tol) | exact;
+    out[x] = static_cast<std::uint16_t>(out[x] & -keep);
+    saturated |= exact;
+  }
+  std::int64_t q[8];
+  std::memcpy(q, &any_exact, sizeof q);
+  return saturated != 0 || (q[0] | q[1] | q[2] | q[3] | q[4] | q[5] | q[6] | q[7]) != 0;
+}
 #else
 void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
   hamming_cols(cl, rr, out, a, b, nb);
@@ -357,6 +407,7 @@ void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::
   hamming_cols(cl, rr, out, a, b, nb);
 }
 bool hc_cpu_has_bitalg() { return false; }
+bool lr_check_keys_v4(const std::int16_t*, const std::uint16_t*, std::uint16_t*, int, int, int, int, int) { return true; }
 #endif
 
 HC_VEC int census_span(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,

@@ -64,6 +64,13 @@ inline int key_disparity(std::uint16_t key) {
   return (key >> kKeyDispBits) < kKeyCostCap ? (key & ((1 << kKeyDispBits) - 1)) : -2;
 }
 inline bool uses_keys(int nb) { return nb <= 4; }
+// Left-right check of a span's pixels [a, b] on keys (call only where hc_cpu_has_v4()): out[x] is
+// kept when right pixel x - bd[x] has its winner (key_disparity(rk[-xr])) within tol of bd[x]; a
+// rejected pixel (bd -1) has out 0 already, so it may take any verdict (it reads rk[-x]). A pixel
+// whose right key saturated keeps its output; returns whether there was one (the caller then
+// decides those exactly). w: image width, dp: disparities per pixel (bounds of rk).
+bool lr_check_keys_v4(const std::int16_t* bd, const std::uint16_t* rk, std::uint16_t* out, int a, int b, int tol,
+                      int w, int dp);
 // The reject_key table of SpanArgs for a uniqueness margin (kKeyCostCap + 1 entries).
 inline void make_reject_keys(int uniq_pct, std::uint16_t* keys) {
   for (int c0 = 0; c0 <= kKeyCostCap; ++c0) {
