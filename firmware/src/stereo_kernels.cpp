@@ -290,7 +290,8 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
 }
 
 #if HC_HAVE_V4
-typedef std::uint16_t VecU16x32lr __attribute__((vector_size(64)));
+typedef std::uint16_t VecU16x32lr __attribute__((vector_size(64)));  // 512-bit kernels (HC_V4, HC_BITALG)
+typedef std::uint8_t VecU8x32lr __attribute__((vector_size(32)));
 // The same with 32 lanes (two blocks) per step; nb even.
 HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
                            std::uint8_t* __restrict out, int a, int b, int nb) {
@@ -327,7 +328,15 @@ HC_INL void hamming_bitalg_impl(const std::uint16_t* __restrict cl, const std::u
     alignas(64) std::uint16_t t[(NB > 0 ? NB : kMaxBlocks) * kLanes];  // 16-bit counts vectorise (vpopcntw)
     for (std::ptrdiff_t i = 0; i < dp; ++i)
       t[i] = static_cast<std::uint16_t>(__builtin_popcount(static_cast<std::uint16_t>(p[i] ^ c)));
-    for (std::ptrdiff_t i = 0; i < dp; i += kLanes) {
+    // To bytes 32 lanes at a time (one vpmovwb; 16-lane vectors take three instructions each).
+    std::ptrdiff_t i = 0;
+    for (; i + 2 * kLanes <= dp; i += 2 * kLanes) {
+      VecU16x32lr v;
+      std::memcpy(&v, t + i, sizeof v);
+      const VecU8x32lr v8 = __builtin_convertvector(v, VecU8x32lr);
+      std::memcpy(o + i, &v8, sizeof v8);
+    }
+    for (; i < dp; i += kLanes) {
       const VecU8 v8 = __builtin_convertvector(load(t + i), VecU8);
       std::memcpy(o + i, &v8, sizeof v8);
     }
