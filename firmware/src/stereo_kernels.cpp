@@ -290,8 +290,8 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
 }
 
 #if HC_HAVE_V4
-typedef std::uint16_t VecU16x32lr __attribute__((vector_size(64)));  // 512-bit kernels (HC_V4, HC_BITALG)
-typedef std::uint8_t VecU8x32lr __attribute__((vector_size(32)));
+typedef std::uint16_t V4U16x32 __attribute__((vector_size(64)));  // 512-bit kernels (HC_V4, HC_BITALG)
+typedef std::uint8_t V4U8x32 __attribute__((vector_size(32)));
 // The same with 32 lanes (two blocks) per step; nb even.
 HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
                            std::uint8_t* __restrict out, int a, int b, int nb) {
@@ -331,9 +331,9 @@ HC_INL void hamming_bitalg_impl(const std::uint16_t* __restrict cl, const std::u
     // To bytes 32 lanes at a time (one vpmovwb; 16-lane vectors take three instructions each).
     std::ptrdiff_t i = 0;
     for (; i + 2 * kLanes <= dp; i += 2 * kLanes) {
-      VecU16x32lr v;
+      V4U16x32 v;
       std::memcpy(&v, t + i, sizeof v);
-      const VecU8x32lr v8 = __builtin_convertvector(v, VecU8x32lr);
+      const V4U8x32 v8 = __builtin_convertvector(v, V4U8x32);
       std::memcpy(o + i, &v8, sizeof v8);
     }
     for (; i < dp; i += kLanes) {
@@ -385,7 +385,7 @@ HC_V4 bool lr_check_keys_v4(const std::int16_t* __restrict bd, const std::uint16
     const VecI16x32 j = (kN - 1 - lane) + (best > zero ? best : zero);  // 0 .. 94
     const VecI16x32 lo = __builtin_shuffle(k0, k1, j), hi = __builtin_shuffle(k2, k2, j);
     const VecI16x32 key = j >= zero + static_cast<std::int16_t>(2 * kN) ? hi : lo;
-    const VecI16x32 cost = reinterpret_cast<VecI16x32>(reinterpret_cast<VecU16x32lr>(key) >> kKeyDispBits);
+    const VecI16x32 cost = reinterpret_cast<VecI16x32>(reinterpret_cast<V4U16x32>(key) >> kKeyDispBits);
     const VecI16x32 right_best = cost < cap ? (key & dmask) : minus2;
     const VecI16x32 inside = lane <= zero + static_cast<std::int16_t>(b - x);
     const VecI16x32 exact = (right_best == minus2) & (best >= zero) & inside;
