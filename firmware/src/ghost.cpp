@@ -19,12 +19,14 @@ bool is_revealed_surface(ImageView<const std::uint8_t> frame, ImageView<const st
   const std::int32_t d_q4 = (r.disparity_q8 + 8) / 16;
   std::int64_t sum_i[3] = {0, 0, 0}, sum_b[3] = {0, 0, 0};
   std::int64_t n = 0, n_known = 0, sum_d = 0, sum_bd = 0;
-  for (int y = y0; y <= y1; ++y) {
+  // Sample steps: every pixel of a small box, a kGhostGrid x kGhostGrid grid of a large one.
+  const int step_y = std::max(1, (y1 - y0 + kGhostGrid) / kGhostGrid), step_x = std::max(1, (x1 - x0 + kGhostGrid) / kGhostGrid);
+  for (int y = y0; y <= y1; y += step_y) {
     const std::uint16_t* d = disparity_q4.row(y);
     const std::uint16_t* bd = bg_disparity_q4.row(y);
     const std::uint8_t* im = frame.row(y);
     const std::uint8_t* bg = background.row(y);
-    for (int x = x0; x <= x1; ++x) {
+    for (int x = x0; x <= x1; x += step_x) {
       if (d[x] == 0 || std::abs(static_cast<std::int32_t>(d[x]) - d_q4) > p.tolerance_q4) continue;
       ++n;
       for (int c = 0; c < 3; ++c) {

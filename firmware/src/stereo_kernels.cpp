@@ -72,6 +72,15 @@ struct ExcludeTable {
 constexpr ExcludeTable kExcludeTable{};
 // kExclude[kExcludeCentre - best + d] = 0xFFFF exactly for d in best - 1 .. best + 1.
 constexpr const std::uint16_t* kExclude = kExcludeTable.v;
+// Is any lane of a comparison result set?
+HC_INL bool any_lane(VecI16 m) {
+  typedef std::int16_t VecI16x8 __attribute__((vector_size(16)));
+  const VecI16x8 half = __builtin_shufflevector(m, m, 0, 1, 2, 3, 4, 5, 6, 7) |
+                        __builtin_shufflevector(m, m, 8, 9, 10, 11, 12, 13, 14, 15);
+  std::uint64_t q[2];
+  std::memcpy(q, &half, sizeof q);
+  return (q[0] | q[1]) != 0;
+}
 // Lanes moved up by one: lane 0 takes lane 15 of `below`.
 template <typename V>
 HC_INL V shift_up(V below, V v) {
@@ -96,8 +105,8 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
   // For pixels whose keys were exact it runs kLag pixels later, from costs kept in a ring: the
   // next pixels' vector work then does not wait behind this pixel's chain of scalar steps
   // (winner -> cost loads -> division -> output).
-  const auto finish = [&a](int x, int best, int c0, int sc, const std::int16_t* cost) {
-    if (sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0) {
+  const auto finish = [&a](int x, int best, int c0, bool reject, const std::int16_t* cost) {
+    if (reject) {
       a.bd[x] = -1;
       return;
     }
@@ -115,7 +124,8 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
   };
   constexpr int kLag = 4;  // a power of two
   struct Pending {
-    int x, best, c0, sc;
+    int x, best, c0;
+    bool reject;
   };
   alignas(32) std::int16_t ring[kKeys ? kLag : 1][kCap * kLanes];
   Pending pending[kKeys ? kLag : 1];
@@ -178,22 +188,26 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       const int k0 = hmin(vk)[0];
       best = k0 & ((1 << kKeyDispBits) - 1);
       c0 = k0 >> kKeyDispBits;
-      // Second best: the winner's lanes d - 1 .. d + 1 masked out by a sliding window of kExclude.
-      VecU16 vs = no_key;
+      // Uniqueness without the second best's value: rejected exactly when a key of a disparity
+      // more than one away from the winner is at most reject_key[c0] (cost T, any d; T the largest
+      // second-best cost that fails the margin). The winner's lanes d - 1 .. d + 1 are masked out
+      // by a sliding window of kExclude. reject_key[c0] is 0 where c0 or T reaches kKeyCostCap:
+      // then the exact search below decides.
+      const std::uint16_t tk = a.reject_key[c0];
       const std::uint16_t* ex = kExclude + kExcludeCentre - best;
-      for (int k = 0; k < nb; ++k) vs = vmin(vs, key[k] | load(ex + k * kLanes));
-      const int ks = hmin(vs)[0];
-      sc = ks >> kKeyDispBits;
-      exact = c0 < kKeyCostCap && sc < kKeyCostCap;
+      VecU16 vs = key[0] | load(ex);
+      for (int k = 1; k < nb; ++k) vs = vmin(vs, key[k] | load(ex + k * kLanes));
+      exact = tk != 0;
       if (exact) {
+        const bool reject = any_lane(vs <= (VecU16{} + tk));
         const int slot = n_seen & (kLag - 1);
         if (n_pending == kLag) {  // the oldest pending pixel has this slot
           const Pending& o = pending[slot];
-          finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+          finish(o.x, o.best, o.c0, o.reject, ring[slot]);
           --n_pending;
         }
         for (int k = 0; k < nb; ++k) store(ring[slot] + k * kLanes, m[k]);
-        pending[slot] = Pending{x, best, c0, sc};
+        pending[slot] = Pending{x, best, c0, reject};
         ++n_seen;
         ++n_pending;
         continue;
@@ -230,13 +244,13 @@ HC_INL void span_impl(const SpanArgs& a, int nb_run) {
       sc = hmin(vs)[0];
     }
     for (int k = 0; k < nb; ++k) store(costs + k * kLanes, m[k]);
-    finish(x, best, c0, sc, costs);
+    finish(x, best, c0, sc != kInvalidCost && (sc - c0) * 100 <= a.uniq * c0, costs);
   }
   if constexpr (kKeys)
     for (; n_pending > 0; --n_pending) {
       const int slot = (n_seen - n_pending) & (kLag - 1);
       const Pending& o = pending[slot];
-      finish(o.x, o.best, o.c0, o.sc, ring[slot]);
+      finish(o.x, o.best, o.c0, o.reject, ring[slot]);
     }
   for (int k = 0; k < nb; ++k) {
     if constexpr (kKeys) {
@@ -276,6 +290,8 @@ HC_VEC void hamming_cols(const std::uint16_t* __restrict cl, const std::uint16_t
 }
 
 #if HC_HAVE_V4
+typedef std::uint16_t V4U16x32 __attribute__((vector_size(64)));  // 512-bit kernels (HC_V4, HC_BITALG)
+typedef std::uint8_t V4U8x32 __attribute__((vector_size(32)));
 // The same with 32 lanes (two blocks) per step; nb even.
 HC_V4 void hamming_cols_v4(const std::uint16_t* __restrict cl, const std::uint16_t* __restrict rr,
                            std::uint8_t* __restrict out, int a, int b, int nb) {
@@ -312,7 +328,15 @@ HC_INL void hamming_bitalg_impl(const std::uint16_t* __restrict cl, const std::u
     alignas(64) std::uint16_t t[(NB > 0 ? NB : kMaxBlocks) * kLanes];  // 16-bit counts vectorise (vpopcntw)
     for (std::ptrdiff_t i = 0; i < dp; ++i)
       t[i] = static_cast<std::uint16_t>(__builtin_popcount(static_cast<std::uint16_t>(p[i] ^ c)));
-    for (std::ptrdiff_t i = 0; i < dp; i += kLanes) {
+    // To bytes 32 lanes at a time (one vpmovwb; 16-lane vectors take three instructions each).
+    std::ptrdiff_t i = 0;
+    for (; i + 2 * kLanes <= dp; i += 2 * kLanes) {
+      V4U16x32 v;
+      std::memcpy(&v, t + i, sizeof v);
+      const V4U8x32 v8 = __builtin_convertvector(v, V4U8x32);
+      std::memcpy(o + i, &v8, sizeof v8);
+    }
+    for (; i < dp; i += kLanes) {
       const VecU8 v8 = __builtin_convertvector(load(t + i), VecU8);
       std::memcpy(o + i, &v8, sizeof v8);
     }
@@ -335,6 +359,55 @@ void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::
   hamming_bitalg_n(cl, rr, out, a, b, nb);
 }
 bool hc_cpu_has_bitalg() { return hc_cpu_has_v4() && __builtin_cpu_supports("avx512bitalg"); }
+
+// 32 pixels per step: the keys of right pixels x0 - 64 .. x0 + 31 are three vectors (the reversed
+// array holds them in order), and each pixel's key is picked from them by its disparity
+// (vpermt2w) instead of a dependent scalar load. Pixels past b keep their output.
+HC_V4 bool lr_check_keys_v4(const std::int16_t* __restrict bd, const std::uint16_t* __restrict rk,
+                            std::uint16_t* __restrict out, int a, int b, int tol, int w, int dp) {
+  typedef std::int16_t VecI16x32 __attribute__((vector_size(64)));
+  constexpr int kN = 32;
+  const VecI16x32 lane = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15,
+                          16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+  const VecI16x32 zero{}, tolv = zero + static_cast<std::int16_t>(tol), minus2 = zero - 2;
+  const VecI16x32 cap = zero + static_cast<std::int16_t>(kKeyCostCap), dmask = zero + ((1 << kKeyDispBits) - 1);
+  VecI16x32 any_exact = zero;
+  int x = a;
+  // The window rk[-(x0 + 31)] .. rk[-(x0 + 31) + 95] lies in the array (xr >= -(dp - 1), xr <= w - 1).
+  for (; x <= b && x + kN - 1 <= w - 1 && x >= 65 - dp; x += kN) {
+    const std::uint16_t* win = rk - (x + kN - 1);  // entry j: right pixel x + 31 - j
+    VecI16x32 best, o, k0, k1, k2;
+    std::memcpy(&best, bd + x, sizeof best);
+    std::memcpy(&o, out + x, sizeof o);
+    std::memcpy(&k0, win, sizeof k0);
+    std::memcpy(&k1, win + kN, sizeof k1);
+    std::memcpy(&k2, win + 2 * kN, sizeof k2);
+    const VecI16x32 j = (kN - 1 - lane) + (best > zero ? best : zero);  // 0 .. 94
+    const VecI16x32 lo = __builtin_shuffle(k0, k1, j), hi = __builtin_shuffle(k2, k2, j);
+    const VecI16x32 key = j >= zero + static_cast<std::int16_t>(2 * kN) ? hi : lo;
+    const VecI16x32 cost = reinterpret_cast<VecI16x32>(reinterpret_cast<V4U16x32>(key) >> kKeyDispBits);
+    const VecI16x32 right_best = cost < cap ? (key & dmask) : minus2;
+    const VecI16x32 inside = lane <= zero + static_cast<std::int16_t>(b - x);
+    const VecI16x32 exact = (right_best == minus2) & (best >= zero) & inside;
+    const VecI16x32 diff = right_best - best;
+    const VecI16x32 keep = ((diff > zero ? diff : -diff) <= tolv) | exact | ~inside;
+    o &= keep;
+    std::memcpy(out + x, &o, sizeof o);
+    any_exact |= exact;
+  }
+  int saturated = 0;
+  for (; x <= b; ++x) {
+    const int best = bd[x];
+    const int right_best = key_disparity(rk[-(x - std::max(best, 0))]);
+    const int exact = (right_best == -2) & (best >= 0);
+    const int keep = (std::abs(right_best - best) <= tol) | exact;
+    out[x] = static_cast<std::uint16_t>(out[x] & -keep);
+    saturated |= exact;
+  }
+  std::int64_t q[8];
+  std::memcpy(q, &any_exact, sizeof q);
+  return saturated != 0 || (q[0] | q[1] | q[2] | q[3] | q[4] | q[5] | q[6] | q[7]) != 0;
+}
 #else
 void hamming_cols_v4(const std::uint16_t* cl, const std::uint16_t* rr, std::uint8_t* out, int a, int b, int nb) {
   hamming_cols(cl, rr, out, a, b, nb);
@@ -343,6 +416,7 @@ void hamming_cols_bitalg(const std::uint16_t* cl, const std::uint16_t* rr, std::
   hamming_cols(cl, rr, out, a, b, nb);
 }
 bool hc_cpu_has_bitalg() { return false; }
+bool lr_check_keys_v4(const std::int16_t*, const std::uint16_t*, std::uint16_t*, int, int, int, int, int) { return true; }
 #endif
 
 HC_VEC int census_span(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,

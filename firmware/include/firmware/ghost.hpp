@@ -36,7 +36,10 @@ inline constexpr int kGhostMaxMisses = 3;  // a place not passing the test this 
 
 // True when region r of the left image is a revealed background surface (above). frame and
 // background are the left camera's image and learned background (same layout), disparity_q4 the
-// matcher's output, bg_disparity_q4 the background's. Reads the region's box only; no allocation.
+// matcher's output, bg_disparity_q4 the background's. Reads the region's box only, on a grid of at
+// most kGhostGrid x kGhostGrid points (sums over a region: a sample does; cost per region is then
+// bounded, not its area); no allocation.
+inline constexpr int kGhostGrid = 24;
 bool is_revealed_surface(ImageView<const std::uint8_t> frame, ImageView<const std::uint8_t> background,
                          ImageView<const std::uint16_t> disparity_q4, ImageView<const std::uint16_t> bg_disparity_q4,
                          const Region& r, const GhostParams& p);

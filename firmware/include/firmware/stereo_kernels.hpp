@@ -48,6 +48,9 @@ struct SpanArgs {
   std::uint16_t* out = nullptr;             // [x], disparity x 16
   int dp = 0, r = 0, nd = 0, uniq = 0;
   int x0 = 0, x1 = -1;
+  // At most 64 disparities: [c0] for a winner's cost c0 < 1024, the key (T << 6) | 63 of the largest
+  // second-best cost T with (T - c0) * 100 <= uniq * c0 (0 where c0 or T reaches kKeyCostCap).
+  const std::uint16_t* reject_key = nullptr;
 };
 void match_span(const SpanArgs& a, int nb);
 
@@ -61,5 +64,19 @@ inline int key_disparity(std::uint16_t key) {
   return (key >> kKeyDispBits) < kKeyCostCap ? (key & ((1 << kKeyDispBits) - 1)) : -2;
 }
 inline bool uses_keys(int nb) { return nb <= 4; }
+// Left-right check of a span's pixels [a, b] on keys (call only where hc_cpu_has_v4()): out[x] is
+// kept when right pixel x - bd[x] has its winner (key_disparity(rk[-xr])) within tol of bd[x]; a
+// rejected pixel (bd -1) has out 0 already, so it may take any verdict (it reads rk[-x]). A pixel
+// whose right key saturated keeps its output; returns whether there was one (the caller then
+// decides those exactly). w: image width, dp: disparities per pixel (bounds of rk).
+bool lr_check_keys_v4(const std::int16_t* bd, const std::uint16_t* rk, std::uint16_t* out, int a, int b, int tol,
+                      int w, int dp);
+// The reject_key table of SpanArgs for a uniqueness margin (kKeyCostCap + 1 entries).
+inline void make_reject_keys(int uniq_pct, std::uint16_t* keys) {
+  for (int c0 = 0; c0 <= kKeyCostCap; ++c0) {
+    const int t = c0 * (100 + uniq_pct) / 100;  // the largest T with (T - c0) * 100 <= uniq * c0
+    keys[c0] = static_cast<std::uint16_t>(c0 < kKeyCostCap && t < kKeyCostCap ? (t << kKeyDispBits) | ((1 << kKeyDispBits) - 1) : 0);
+  }
+}
 
 }  // namespace hc::fw
