@@ -1,6 +1,7 @@
 // drivers/fake/fake_backends.hpp — scriptable in-memory backends for tests: they record what was done to them.
 #pragma once
 #include <array>
+#include <atomic>
 #include <cstring>
 #include <map>
 #include <string>
@@ -15,20 +16,21 @@
 
 namespace hc::drivers {
 
-// A clock that only moves when told to (sleep_us advances it).
+// A clock that only moves when told to (sleep_us advances it). Atomic: a test thread advances or
+// reads it while the appliance's threads sleep on it.
 class FakeClock final : public hal::Clock {
  public:
-  std::uint64_t now_us() const override { return now_us_; }
+  std::uint64_t now_us() const override { return now_us_.load(); }
   void sleep_us(std::uint64_t d) override { now_us_ += d; }
   std::int32_t local_seconds_of_day() const override {
-    return static_cast<std::int32_t>((day_offset_s_ + now_us_ / 1000000) % 86400);
+    return static_cast<std::int32_t>((day_offset_s_.load() + now_us_.load() / 1000000) % 86400);
   }
   void advance_us(std::uint64_t d) { now_us_ += d; }
   void set_day_offset_s(std::uint64_t s) { day_offset_s_ = s; }
 
  private:
-  std::uint64_t now_us_ = 0;
-  std::uint64_t day_offset_s_ = 0;
+  std::atomic<std::uint64_t> now_us_{0};
+  std::atomic<std::uint64_t> day_offset_s_{0};
 };
 
 // Records every level change with the time it happened. Edge storage is reserved up front
