@@ -214,7 +214,6 @@ int cmd_eval(int argc, char** argv) {
   std::map<int, Band> bands;
   long truncated = 0;
   std::vector<MotPoint> tp, hp;
-  std::vector<char> care_v;
   for (long f = 0; f < frames; ++f) {
     const auto ti = truth_by_frame.find(static_cast<std::uint32_t>(f));
     static const std::vector<const drivers::TruthTrack*> kNone;
@@ -223,14 +222,12 @@ int cmd_eval(int argc, char** argv) {
     int n = static_cast<int>(tv.size()), m = static_cast<int>(hv.size());
     tp.clear();
     hp.clear();
-    care_v.clear();
+    bool care_b[MotMatcher::kMaxRows];  // the matcher keeps at most this many people per frame
     for (const auto* t : tv) {
+      if (tp.size() < static_cast<std::size_t>(MotMatcher::kMaxRows)) care_b[tp.size()] = cares(*t);
       tp.push_back({t->id, t->x_mm, t->y_mm, t->z_mm});
-      care_v.push_back(cares(*t));
     }
     for (const auto& h : hv) hp.push_back({h.id, h.x, h.y, h.z});
-    bool care_b[MotMatcher::kMaxRows];
-    for (int i = 0; i < std::min(n, MotMatcher::kMaxRows); ++i) care_b[i] = care_v[static_cast<std::size_t>(i)] != 0;
     int r2c[MotMatcher::kMaxRows];
     if (!matcher.match(tp.data(), care_b, n, hp.data(), m, r2c)) ++truncated;
     int n_care = 0;
