@@ -204,6 +204,17 @@ StepResult Appliance::step() {
   pipeline_->step(in, out_, &drivers::monotonic_now_us);
   totals_.apply(out_);
   faults_.measurements_dropped += out_.dropped_measurements;
+  {  // the pipeline's counters are since its init (or reset): add what they grew by
+    const fw::PipelineDiagnostics d = pipeline_->diagnostics();
+    const auto grew = [](std::uint32_t now_v, std::uint32_t& last) {
+      const std::uint32_t g = now_v >= last ? now_v - last : now_v;
+      last = now_v;
+      return g;
+    };
+    faults_.tracks_not_started += grew(d.track_table_full, last_table_full_);
+    faults_.tracks_bad_covariance += grew(d.bad_covariance, last_bad_covariance_);
+    faults_.label_overflow_frames += d.label_overflow_px > 0 || d.dropped_regions > 0;
+  }
   set_status_bit(kStatusBackgroundLearning, out_.background_learning);
   ++frames_;
   ++fps_window_frames_;

@@ -71,6 +71,7 @@ class Appliance {
   fw::PipelineOutput out_;
   CountTotals totals_;
   FaultCounters faults_;
+  std::uint32_t last_table_full_ = 0, last_bad_covariance_ = 0;  // the pipeline's counters at the last frame
   EventLog log_;
   BuildingIo io_;
 

@@ -29,7 +29,10 @@ struct FaultCounters {
   std::uint32_t camera_reopens = 0;
   std::uint32_t frames_dropped = 0;
   std::uint32_t pipeline_overruns = 0;  // a frame took longer than the frame period
-  std::uint32_t measurements_dropped = 0;
+  std::uint32_t measurements_dropped = 0;  // person candidates beyond the tracker's measurement table
+  std::uint32_t tracks_not_started = 0;    // new people not tracked: the track table was full
+  std::uint32_t tracks_bad_covariance = 0; // tracks dropped for a non-positive or saturated covariance
+  std::uint32_t label_overflow_frames = 0; // frames whose label or region table was full (pixels or regions lost)
   std::uint32_t storage_errors = 0;
   std::uint32_t gpio_queue_overflows = 0;
   std::uint32_t modbus_refused = 0;

@@ -254,6 +254,8 @@ void Console::cmd_status() {
        "pipeline_overruns=%u measurements_dropped=%u\n",
        s.uptime_s, s.frames, f.camera_timeouts, f.camera_disconnects, f.camera_reopens, f.frames_dropped,
        f.pipeline_overruns, f.measurements_dropped);
+  outf("tracks_not_started=%u tracks_bad_covariance=%u label_overflow_frames=%u\n", f.tracks_not_started,
+       f.tracks_bad_covariance, f.label_overflow_frames);
   outf("storage_errors=%u pulses_lost=%u gpio_errors=%u modbus_clients=%u modbus_refused=%u modbus_served=%u "
        "console_errors=%u\n",
        f.storage_errors, health_.pulses_lost.load(), health_.gpio_errors.load(), health_.modbus_clients.load(),

@@ -82,6 +82,14 @@ std::uint16_t RegisterMap::input_register(const Snapshot& s, int addr) const {
     case ir::kModbusRefused:
     case ir::kModbusRefused + 1: return u32(ir::kModbusRefused, f.modbus_refused);
     case ir::kWordOrder: return static_cast<std::uint16_t>(word_order_);
+    case ir::kMeasDropped:
+    case ir::kMeasDropped + 1: return u32(ir::kMeasDropped, f.measurements_dropped);
+    case ir::kTracksNotStarted:
+    case ir::kTracksNotStarted + 1: return u32(ir::kTracksNotStarted, f.tracks_not_started);
+    case ir::kBadCovariance:
+    case ir::kBadCovariance + 1: return u32(ir::kBadCovariance, f.tracks_bad_covariance);
+    case ir::kLabelOverflow:
+    case ir::kLabelOverflow + 1: return u32(ir::kLabelOverflow, f.label_overflow_frames);
     default: break;
   }
   if (addr >= ir::kLineBase && addr < ir::kLineBase + 4 * hc::cap::kMaxLines) {

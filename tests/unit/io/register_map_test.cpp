@@ -46,6 +46,10 @@ Snapshot sample() {
   s.tracks[1].id = 9;
   s.tracks[1].pos = {10, -20, 2500};
   s.faults.modbus_refused = 2;
+  s.faults.measurements_dropped = 0x00010002;
+  s.faults.tracks_not_started = 7;
+  s.faults.tracks_bad_covariance = 1;
+  s.faults.label_overflow_frames = 0x12345678;
   return s;
 }
 
@@ -68,6 +72,22 @@ TEST(IoRegisterMap, HeaderRegistersHighWordFirst) {
   EXPECT_EQ(r.reg(8), 3);
   EXPECT_EQ(r.reg(9), 2);
   EXPECT_EQ(r.reg(10), 1);
+}
+
+TEST(IoRegisterMap, VisionFaultCountersAfterTheWordOrder) {
+  RegisterMap m;
+  m.configure({});
+  const Snapshot s = sample();
+  Rsp r = call(m, read(0x04, 20, 11), s);
+  ASSERT_EQ(r.b.size(), 2u + 22u);
+  EXPECT_EQ((r.reg(0) << 16) | r.reg(1), 2) << "20-21 TCP clients refused, as before";
+  EXPECT_EQ(r.reg(2), 0) << "22 word order";
+  EXPECT_EQ(r.reg(3), 0x0001);
+  EXPECT_EQ(r.reg(4), 0x0002) << "23-24 measurements dropped";
+  EXPECT_EQ((r.reg(5) << 16) | r.reg(6), 7) << "25-26 new people not tracked";
+  EXPECT_EQ((r.reg(7) << 16) | r.reg(8), 1) << "27-28 tracks dropped for a bad covariance";
+  EXPECT_EQ(r.reg(9), 0x1234);
+  EXPECT_EQ(r.reg(10), 0x5678) << "29-30 frames with the label table full";
 }
 
 TEST(IoRegisterMap, LinesZonesTracksAndLowWordFirst) {
