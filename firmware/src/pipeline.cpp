@@ -50,6 +50,29 @@ void set_up_from_floor(const CountLineDef& l, LabelParams& lp) {
   const double sgn = side >= 0 ? 1.0 : -1.0;
   for (int k = 0; k < 3; ++k) lp.up_q12[k] = static_cast<std::int32_t>(std::lround(sgn * 4096.0 * n[k] / len));
 }
+
+// Regions that are the background surface lit again (ghost.hpp), seen so at one place for long
+// enough, are dropped and their pixels taken into both backgrounds.
+void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
+  int kept = 0;
+  p.ghost_places.begin_frame();
+  for (int i = 0; i < p.n_regions; ++i) {
+    const Region r = p.regions[i];
+    if (r.n_px >= p.cfg.label.min_region_px &&
+        is_revealed_surface(in.left, p.bg_left.background(), p.disparity_q4.view(), p.bg_disparity_q4.view(), r,
+                            p.cfg.ghost) &&
+        p.ghost_places.confirm(r, p.cfg.ghost.frames)) {
+      p.bg_left.absorb(in.left, p.mask_left.view(), r.min_u, r.min_v, r.max_u, r.max_v);
+      const int d_px = (r.disparity_q8 + 128) >> 8;  // the same patch in the right image
+      p.bg_right.absorb(in.right, p.mask_right.view(), r.min_u - d_px - 1, r.min_v, r.max_u - d_px + 1, r.max_v);
+      ++p.ghost_regions;
+      continue;
+    }
+    p.regions[kept++] = r;
+  }
+  p.ghost_places.end_frame();
+  p.n_regions = kept;
+}
 }  // namespace
 
 PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
@@ -153,26 +176,7 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
       for (int i = 0; i < p.n_regions; ++i)
         p.regions[i].disparity_q8 = refine_disparity_q8(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(),
                                                         p.regions[i], p.cfg.refine);
-    if (p.cfg.ghost.enabled && p.cfg.bg_depth.enabled && p.bg_disparity_valid) {
-      int kept = 0;
-      p.ghost_places.begin_frame();
-      for (int i = 0; i < p.n_regions; ++i) {
-        const Region r = p.regions[i];
-        if (r.n_px >= p.cfg.label.min_region_px &&
-            is_revealed_surface(in.left, p.bg_left.background(), p.disparity_q4.view(), p.bg_disparity_q4.view(), r,
-                                p.cfg.ghost) &&
-            p.ghost_places.confirm(r, p.cfg.ghost.frames)) {
-          p.bg_left.absorb(in.left, p.mask_left.view(), r.min_u, r.min_v, r.max_u, r.max_v);
-          const int d_px = (r.disparity_q8 + 128) >> 8;  // the same patch in the right image
-          p.bg_right.absorb(in.right, p.mask_right.view(), r.min_u - d_px - 1, r.min_v, r.max_u - d_px + 1, r.max_v);
-          ++p.ghost_regions;
-          continue;
-        }
-        p.regions[kept++] = r;
-      }
-      p.ghost_places.end_frame();
-      p.n_regions = kept;
-    }
+    if (p.cfg.ghost.enabled && p.cfg.bg_depth.enabled && p.bg_disparity_valid) drop_ghost_regions(p, in);
     p.n_meas = measure_regions(p.geo, p.cfg.label, p.regions, p.n_regions, p.meas, hc::cap::kMaxMeasurements,
                                &out.dropped_measurements, &p.n_merged);
     if (p.cfg.track.colour_sigma > 0)
