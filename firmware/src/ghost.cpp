@@ -79,6 +79,10 @@ bool GhostPlaces::confirm(const Region& r, int frames) {
   return frames <= 1;
 }
 
+void GhostPlaces::clear() {
+  for (Place& p : places_) p = Place{};
+}
+
 void GhostPlaces::end_frame() {
   for (Place& p : places_)
     if (p.frames > 0 && !p.seen && ++p.misses > kGhostMaxMisses) p = Place{};

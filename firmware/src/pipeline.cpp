@@ -143,7 +143,10 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     p.shadow_right.apply(in.right, p.bg_right.background(), p.mask_right.view());
   }
   const std::uint64_t t2 = now();
-  if (out.background_learning) p.bg_disparity_valid = false;
+  if (out.background_learning) {
+    p.bg_disparity_valid = false;
+    p.ghost_places.clear();  // places judged against the old background mean nothing now
+  }
   if (vision && p.cfg.bg_depth.enabled && !p.bg_disparity_valid) {
     // Learning has just ended: match the learned backgrounds full-frame once (a slow frame, rare).
     to_gray(p.bg_left.background(), p.gray_left.view());

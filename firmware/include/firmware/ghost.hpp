@@ -55,6 +55,7 @@ class GhostPlaces {
   // Region r passed is_revealed_surface() this frame: true once it has at one place for `frames` frames.
   bool confirm(const Region& r, int frames);
   void end_frame();  // places not seen for more than kGhostMaxMisses frames are forgotten
+  void clear();      // forget every place (the background was relearned)
 
  private:
   struct Place {

@@ -83,6 +83,10 @@ TEST(FrontGhost, APlaceIsAGhostOnlyAfterFramesThereAndAMovingOneNever) {
     EXPECT_EQ(still.confirm(r, 8), f == 8) << "frame " << f;
     still.end_frame();
   }
+  still.clear();  // a relearned background: the count starts again
+  still.begin_frame();
+  EXPECT_FALSE(still.confirm(r, 8));
+  still.end_frame();
   // Walking 3 px a frame: never at one place for long.
   GhostPlaces walking;
   for (int f = 0; f < 30; ++f) {
