@@ -126,18 +126,22 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
       sum_q4[k + 1] = sum_q4[k] + s;
       cnt[k + 1] = cnt[k] + c;
     }
-    // The cut (first row of the lower part) with the largest step "lower minus upper" in mean disparity.
+    // The cut (first row of the lower part) that best separates two depths: the largest between-part
+    // variance (Otsu), step^2 * cu * cl / (cu + cl), with step = lower mean - upper mean > 0. The raw
+    // largest step is not used: it is won by a few noisy rows at the top (a hair of the one behind).
     int best_k = -1;
-    std::int64_t best_num = 0, best_den = 1;  // step as a fraction, q4
+    std::int64_t best_score = 0;
     for (int k = 1; k < rows; ++k) {
       const std::int32_t cu = cnt[k], cl = cnt[rows] - cnt[k];
       if (cu < p.min_piece_px || cl < p.min_piece_px) continue;
       const std::int64_t su = sum_q4[k], sl = sum_q4[rows] - sum_q4[k];
-      // lower mean - upper mean = sl/cl - su/cu = (sl cu - su cl) / (cl cu)
-      const std::int64_t num = sl * cu - su * cl, den = std::int64_t{cl} * cu;
-      if (num > 0 && num * best_den > best_num * den) {
-        best_num = num;
-        best_den = den;
+      // lower mean - upper mean = sl/cl - su/cu = (sl cu - su cl) / (cl cu), here in 1/256 of a q4 step
+      const std::int64_t num = sl * cu - su * cl;
+      if (num <= 0) continue;
+      const std::int64_t step_q12 = num * 256 / (std::int64_t{cl} * cu);  // < 2^18: d_q4 < 2^10
+      const std::int64_t score = step_q12 * step_q12 * cu / (cu + cl) * cl;  // < 2^36 * 2^19
+      if (score > best_score) {
+        best_score = score;
         best_k = k;
       }
     }

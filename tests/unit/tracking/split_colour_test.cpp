@@ -114,6 +114,27 @@ TEST(Split, APersonBehindAnotherSeenOverTheirShoulderBecomesTwoRegions) {
   EXPECT_EQ(split_depth_layers(kGeo, img.view(), p, again, 1, 4), 1);
 }
 
+TEST(Split, TheDepthCutFallsBetweenThePeopleNotAtANoisyHairline) {
+  // As above, but the top 4 rows of the one behind came out 1.25 px lower still (noise on a few
+  // rows of hair). The largest raw step in mean disparity is under those rows; the cut must still
+  // fall where the one in front begins (the largest between-part variance).
+  DispImage img;
+  img.person(60, 36, 15, 80, 110);
+  img.person(58, 40, 50, 70, 128);
+  for (int y = 15; y < 19; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (img.px[y * kW + x]) img.px[y * kW + x] = 90;
+  SplitParams p;
+  p.split_depth_mm = 600;
+  p.tolerance_q4 = 40;  // the hairline rows are members of the region
+  Region regions[4] = {whole(img)};
+  ASSERT_EQ(split_depth_layers(kGeo, img.view(), p, regions, 1, 4), 2);
+  EXPECT_EQ(regions[1].max_v, 49) << "the upper part is the one behind, down to the front one's head";
+  EXPECT_EQ(regions[0].min_v, 50);
+  EXPECT_NEAR(regions[0].disparity_q8 / 16, 128, 1);
+  EXPECT_NEAR(regions[1].disparity_q8 / 16, 110, 3);
+}
+
 TEST(Split, OnePersonUnderATiltedCameraIsNotCutByDepth) {
   // Under a camera tilted down the head is nearer than the feet: disparity grows toward the top
   // (here 7.0 px at the feet to 8.6 px at the head, 6.9 m to 5.6 m).
