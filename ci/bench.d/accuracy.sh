@@ -4,7 +4,8 @@
 # Counts are shown as counted/countable(all truth crossings) per line and direction. The last column,
 # "MOTA<=2px", is MOTA (shadow detection on) within the rated range: people whose disparity is at least
 # 2 px (z <= b*f/2; `headcount eval --max-range-mm`). "5m,whole" is err@5m% over the people wholly in
-# view only (their visible box clear of the image border).
+# view only (their visible box clear of the image border). After the table, every scenario is rendered
+# again with two held-out seeds and scored the same way (shadow detection on).
 set -u
 build=${1:-build}
 hc="$build/headcount"
@@ -54,5 +55,45 @@ for shadow in ("true", "false"):
             err += abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"])
             n += l["truth_in"] + l["truth_out"]
     print(f"shadow {shadow}: sum over scenarios, lines and directions of |counted - countable| = {err} of {n} countable crossings")
+PY
+
+# Held out: every scenario rendered again with two other seeds (the scenario's seed + 100 and + 200):
+# the same crowd, routes and lighting, other people and timings. Nothing was tuned on these renders,
+# so they show how far the figures above carry to scenes the defaults were not chosen on.
+echo
+echo "held out (seed + 100, + 200; shadow detection on):"
+printf '%-16s %6s %-22s %6s %6s %8s\n' scenario seed "count error/countable" MOTA IDF1 "IDSW/100"
+for s in "$src"/board/host-sim/scenarios/*.ini; do
+  name=$(basename "$s" .ini)
+  frames=()
+  grep -Eq '^frames *= *0' "$s" && frames=(--frames 300)
+  seed0=$(awk -F' *= *' '$1=="seed"{print $2}' "$s")
+  for k in 1 2; do
+    seed=$((seed0 + 100 * k))
+    out="$tmp/held_${name}_$seed"
+    if ! "$hc" sim --scenario "$s" --seed "$seed" --out "$out" "${frames[@]}" >"$out.sim.log" 2>&1 ||
+       ! "$hc" eval "$out" --board "$src/board/host-sim" --json "$out.held.json" >"$out.txt" 2>&1; then
+      echo "accuracy: held-out $name seed $seed failed"; status=1; continue
+    fi
+    python3 - "$out.held.json" "$name" "$seed" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+err = sum(abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"]) for l in j["lines"])
+n = sum(l["truth_in"] + l["truth_out"] for l in j["lines"])
+print(f"{sys.argv[2]:<16} {sys.argv[3]:>6} {f'{err}/{n}':<22} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f}")
+PY
+    rm -rf "$out"
+  done
+done
+python3 - "$tmp" <<'PY'
+import glob, json, os, sys
+err = n = 0; m = []
+for f in sorted(glob.glob(os.path.join(sys.argv[1], "held_*.held.json"))):
+    j = json.load(open(f)); m.append(j["mota"])
+    for l in j["lines"]:
+        err += abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"])
+        n += l["truth_in"] + l["truth_out"]
+if m:
+    print(f"held out: {len(m)} renders, |counted - countable| = {err} of {n} countable crossings, mean MOTA {sum(m)/len(m):.4f}")
 PY
 exit $status

@@ -13,11 +13,14 @@ struct Route {
   int n;
   double pts[6][2];
   double spread_mm;  // lateral offsets are uniform in [-spread, +spread]
+  // Where the floor narrows (ground_long beside the ramp: the ramp's front face is a wall), people
+  // close up sideways into [x_lo, x_hi] over 2 m before y_from, keeping their order; 0 = no narrowing.
+  double narrow_from_y_mm = 0, narrow_x_lo_mm = 0, narrow_x_hi_mm = 0;
 };
 
 // World-frame routes (scenario.hpp); each starts and ends outside the view.
 constexpr Route kRoutes[4] = {
-    {2, {{2200, -1500}, {2200, 17900}}, 2600},                                                     // ground_long
+    {2, {{2200, -1500}, {2200, 17900}}, 2600, kRampY0, kRampX1 + 300, kRightWallX - 300},          // ground_long
     {3, {{6400, 8000}, {3000, 8000}, {3000, -1500}}, 700},                                          // ground_cross
     {2, {{-3200, -1500}, {-3200, 17900}}, 1100},                                                    // gallery
     {6, {{4600, -1500}, {4600, 13000}, {2800, 16500}, {-1500, 16500}, {-3600, 14500}, {-3600, -1500}}, 350},  // ramp
@@ -74,6 +77,21 @@ constexpr std::uint8_t kClothes[][3] = {
     {90, 120, 60},   {150, 150, 150}, {92, 76, 76}, {220, 190, 60}, {60, 40, 90},  {180, 110, 150},
 };  // includes tile beige, wood brown and the carpet's colour
 constexpr std::uint8_t kHair[][3] = {{40, 28, 20}, {90, 60, 30}, {20, 20, 20}, {170, 140, 90}, {120, 120, 120}};
+
+// route_point, then the route's narrowing: a person's X across the route's whole width (the spread
+// and the group members' extra 600 mm) is mapped into the narrow passage, blended in over 2 m.
+// Without it, ground_long people with X < kRampX1 walked into the ramp's front face at kRampY0 and
+// came out on the ramp, up to 3.3 m higher in one frame.
+void person_point(const Route& r, double s, double lateral, double& x, double& y, double& tx, double& ty) {
+  route_point(r, s, lateral, x, y, tx, ty);
+  if (r.narrow_x_hi_mm <= r.narrow_x_lo_mm) return;
+  constexpr double kBlendMm = 2000;
+  const double w = std::fmin(1.0, std::fmax(0.0, (y - (r.narrow_from_y_mm - kBlendMm)) / kBlendMm));
+  if (w <= 0) return;
+  const double x_mid = r.pts[0][0], half = r.spread_mm + 600;  // a straight route along Y (ground_long)
+  const double x_narrow = r.narrow_x_lo_mm + (x - (x_mid - half)) * (r.narrow_x_hi_mm - r.narrow_x_lo_mm) / (2 * half);
+  x += w * (x_narrow - x);
+}
 
 }  // namespace
 
@@ -132,7 +150,7 @@ void Scene::spawn_one(int route, int dir, double s_mm, double lateral_mm, double
     for (int k = 0; k < nlines_; ++k)
       for (double s = 0; s < L; s += 100) {
         double x, y, tx, ty;
-        route_point(kRoutes[route], s, lateral_mm, x, y, tx, ty);
+        person_point(kRoutes[route], s, lateral_mm, x, y, tx, ty);
         const double w[3] = {x, y, floor_height_mm(x, y) + 0.55 * height_mm};
         double c[3];
         world_to_cam(w, c);
@@ -180,7 +198,7 @@ void Scene::spawn(bool anywhere) {
 
 void Scene::update_derived(Person& p) {
   double x, y, tx, ty;
-  route_point(kRoutes[p.route], p.s_mm, p.lateral_mm, x, y, tx, ty);
+  person_point(kRoutes[p.route], p.s_mm, p.lateral_mm, x, y, tx, ty);
   p.fx = x;
   p.fy = y;
   p.fz = floor_height_mm(x, y);

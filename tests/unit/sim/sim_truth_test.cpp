@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -153,6 +154,50 @@ TEST(SimTruth, EventListMatchesTheCrossingsOfTheTrajectories) {
   int crossed_back = 0;  // U-turns across a line: the same person counted in and out
   for (auto& [id, n] : per_person) crossed_back += n >= 2;
   EXPECT_GT(crossed_back, 0) << total << " events";
+}
+
+TEST(SimTruth, PeopleNeverJumpBetweenFloorHeights) {
+  // Each frame a person's floor height changes by at most their step along the floor (the ramp is
+  // at 45 degrees): nobody walks through the ramp's front face and comes out on top of it.
+  for (const char* name : {"dense.ini", "groups.ini"}) {
+    hc::drivers::sim::Scenario sc;
+    std::string err;
+    ASSERT_TRUE(hc::drivers::sim::load_scenario(std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/" + name, sc, err))
+        << err;
+    sc.route_weights[0] = 1;  // ground_long, which passes beside the ramp, for everyone
+    for (int r = 1; r < 4; ++r) sc.route_weights[r] = 0;
+    hc::hal::CameraInfo info;
+    info.width = 64;  // geometry only: no rendering in this test
+    info.height = 48;
+    info.focal_px = 51.35;
+    info.cx_px = 31.5;
+    info.cy_px = 23.5;
+    info.baseline_mm = 120;
+    info.fps = 15;
+    hc::drivers::sim::Scene scene;
+    ASSERT_TRUE(scene.init(sc, info, 0, err)) << err;
+    std::map<int, std::array<double, 3>> last;  // id -> foot point
+    int steps = 0, far_end = 0;
+    for (int f = 0; f < 1500; ++f) {
+      scene.step();
+      for (int slot = 0; slot < hc::drivers::sim::kMaxPeople; ++slot) {
+        const auto& p = scene.person(slot);
+        if (!p.active) continue;
+        auto it = last.find(p.id);
+        if (it != last.end()) {
+          const auto& q = it->second;
+          const double along = std::hypot(p.fx - q[0], p.fy - q[1]);
+          ASSERT_LE(std::fabs(p.fz - q[2]), along + 1.0) << name << " person " << p.id << " frame " << f << " at ("
+                                                          << p.fx << ", " << p.fy << ")";
+          ++steps;
+          far_end += p.fy > hc::drivers::sim::kRampY0;
+        }
+        last[p.id] = {p.fx, p.fy, p.fz};
+      }
+    }
+    EXPECT_GT(steps, 1000) << name;
+    EXPECT_GT(far_end, 100) << name << ": people must reach the part beside the ramp";
+  }
 }
 
 TEST(SimTruth, ZoneOccupancyCountsPeopleWhoseCogIsInTheBox) {
