@@ -64,13 +64,13 @@ static const KeyDesc kVisionKeys[] = {
      "... and at least this share of the background's disparity, %"},
     {"vision.ghost.enabled", KeyType::boolean, "true", 0, 0, nullptr,
      "a region that is the background surface lit again (the floor under the shadow of someone who stood still while the background learned, once they leave) is no person: it is dropped and taken into the background at once (needs vision.bg_depth.enabled)"},
-    {"vision.ghost.surface_pct", KeyType::integer, "10", 0, 100, nullptr,
+    {"vision.ghost.surface_pct", KeyType::integer, "15", 0, 100, nullptr,
      "such a region's mean disparity is at most this much above the background's there, %"},
     {"vision.ghost.min_gain", KeyType::real, "1.0625", 1.0, 4.0, nullptr,
      "... and it is at least this many times brighter than the background (at most 1 / vision.shadow.gamma darker turned round: 3x)"},
     {"vision.ghost.frames", KeyType::integer, "8", 1, 1000, nullptr,
      "... frames in a row at the same place (a ghost stays put; a bright part of a walking person moves on), frames"},
-    {"vision.ghost.max_chroma", KeyType::real, "0.375", 0, 8, nullptr,
+    {"vision.ghost.max_chroma", KeyType::real, "0.9", 0, 8, nullptr,
      "... with the background's chromaticity: 8 x sum over channels of |I_c / sum I - B_c / sum B| at most this"},
 };
 

@@ -57,11 +57,12 @@ for shadow in ("true", "false"):
     print(f"shadow {shadow}: sum over scenarios, lines and directions of |counted - countable| = {err} of {n} countable crossings")
 PY
 
-# Held out: every scenario rendered again with two other seeds (the scenario's seed + 100 and + 200):
-# the same crowd, routes and lighting, other people and timings. Nothing was tuned on these renders,
-# so they show how far the figures above carry to scenes the defaults were not chosen on.
+# Held out: every scenario rendered again with two other seeds (the scenario's seed + 1000 and + 2000):
+# the same crowd, routes and lighting, other people and timings. No setting was chosen on these
+# renders (the development renders used + 100 and + 200), so they show how far the figures above
+# carry to scenes the defaults were not chosen on.
 echo
-echo "held out (seed + 100, + 200; shadow detection on):"
+echo "held out (seed + 1000, + 2000; shadow detection on):"
 printf '%-16s %6s %-22s %6s %6s %8s\n' scenario seed "count error/countable" MOTA IDF1 "IDSW/100"
 for s in "$src"/board/host-sim/scenarios/*.ini; do
   name=$(basename "$s" .ini)
@@ -69,7 +70,7 @@ for s in "$src"/board/host-sim/scenarios/*.ini; do
   grep -Eq '^frames *= *0' "$s" && frames=(--frames 300)
   seed0=$(awk -F' *= *' '$1=="seed"{print $2}' "$s")
   for k in 1 2; do
-    seed=$((seed0 + 100 * k))
+    seed=$((seed0 + 1000 * k))
     out="$tmp/held_${name}_$seed"
     if ! "$hc" sim --scenario "$s" --seed "$seed" --out "$out" "${frames[@]}" >"$out.sim.log" 2>&1 ||
        ! "$hc" eval "$out" --board "$src/board/host-sim" --json "$out.held.json" >"$out.txt" 2>&1; then

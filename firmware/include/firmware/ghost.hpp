@@ -21,12 +21,17 @@ namespace hc::fw {
 //    (8 x sum_c |I_c / sum I - B_c / sum B| below max_chroma_q8, 1/256).
 // A person stands in front of the surface behind them (their mean disparity is 15-25 % above the
 // floor's behind them under a tilted camera), and is rarely the floor's colour AND brighter.
+// Why the margins are wide (15 %, 0.9): on a ghost the matcher itself is biased (a patch of soft
+// texture whose right-image mask is a shifted ghost too: +11 % on a simulated gallery floor, truth
+// and learned background agreeing within 1 %), and a shadow shifts chromaticity (skylight fills it),
+// so the floor lit again is not quite the colour of its learned shadowed self (0.4-0.9 measured
+// after Bayer demosaicing). What keeps walking people out is the 8 frames at one place.
 struct GhostParams {
   bool enabled = true;
-  int surface_pct = 10;       // mean disparity at most this much above the background's, %
+  int surface_pct = 15;       // mean disparity at most this much above the background's, %
   int min_gain_q8 = 272;      // at least 1/16 brighter than the background, 1/256
   int max_gain_q8 = 768;      // at most 3x brighter (a shadow darkens by at most gamma = 3), 1/256
-  int max_chroma_q8 = 96;     // chromaticity distance to the background, 1/256 (grey images: not tested)
+  int max_chroma_q8 = 230;    // chromaticity distance to the background, 1/256 (grey images: not tested)
   int min_known_pct = 50;     // at least this share of the pixels has a background disparity
   int tolerance_q4 = 16;      // the region's pixels: disparity within this of the region's
   int frames = 8;             // judged so at the same place (centre within kGhostMovePx) on this many frames

@@ -52,7 +52,8 @@ TEST(FrontGhost, TheFloorLitAgainAtItsOwnDepthIsASurface) {
 }
 
 TEST(FrontGhost, SomethingInFrontOfTheSurfaceIsNot) {
-  EXPECT_FALSE(Scene(1.6, kSame, 46).test()) << "15 % nearer than the floor: stands in front of it";
+  EXPECT_FALSE(Scene(1.6, kSame, 48).test()) << "20 % nearer than the floor: stands in front of it";
+  EXPECT_TRUE(Scene(1.6, kSame, 46).test()) << "15 % (the matcher's own bias on a ghost can be 11 %)";
 }
 
 TEST(FrontGhost, DarkerOrMuchBrighterOrAnotherColourIsNot) {
