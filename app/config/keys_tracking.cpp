@@ -42,7 +42,7 @@ static const KeyDesc kTrackingKeys[] = {
     {"vision.label.person_width_mm", KeyType::integer, "550", 100, 2000, nullptr,
      "width one piece of a split region stands for, mm"},
     {"vision.label.split_depth_mm", KeyType::integer, "600", 0, 10000, nullptr,
-     "a region whose upper rows are farther than its lower rows by more than this is a person behind another: cut at the largest step, mm (0 = never)"},
+     "a region whose upper rows are farther than its lower rows by more than this is a person behind another: cut where the two depths separate best, mm (0 = never)"},
     // Region disparity refinement (firmware/refine.hpp).
     {"vision.refine.iterations", KeyType::integer, "4", 0, 20, nullptr,
      "Gauss-Newton steps that re-estimate each region's disparity from the grey images (0 = off: the mean of its pixels)"},
