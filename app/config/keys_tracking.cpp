@@ -77,6 +77,8 @@ static const KeyDesc kTrackingKeys[] = {
      "a track predicted only (no measurement this frame) loses the up-down part of its velocity, along the floor plane of the first count line: people walk on the floor"},
     {"vision.count.confirm_frames", KeyType::integer, "1", 1, 255, nullptr,
      "a crossing is counted once the track has been measured past the line's band on the new side on this many frames (the crossing frame is the first); coming back first counts nothing, frames"},
+    {"vision.count.pickup_speed_mm_s", KeyType::integer, "300", 0, 10000, nullptr,
+     "a track first seen inside a line's band while walking across the line at least this fast takes the side it walks away from (it is crossing), not the side it is on; 0 = off, mm/s"},
     {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
      "nearest valid distance from the camera; tracks predicted closer are dropped, mm"},
 };
@@ -178,6 +180,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   out.track.colour_sigma = as_int(cfg, "vision.track.colour_sigma");
   out.track.coast_on_floor = cfg.get_bool("vision.track.coast_on_floor");
   out.count_confirm_frames = as_int(cfg, "vision.count.confirm_frames");
+  out.count_pickup_speed_mm_s = as_int(cfg, "vision.count.pickup_speed_mm_s");
   return true;
 }
 

@@ -7,10 +7,12 @@
 
 namespace hc::fw {
 
-bool Counter::init(const CountLineDef* lines, int n_lines, const ZoneDef*, int n_zones, int confirm_frames) {
+bool Counter::init(const CountLineDef* lines, int n_lines, const ZoneDef*, int n_zones, int confirm_frames,
+                   std::int32_t pickup_speed_q4) {
   if (n_lines < 0 || n_lines > hc::cap::kMaxLines || n_zones < 0 || n_zones > hc::cap::kMaxZones) return false;
-  if (confirm_frames < 1 || confirm_frames > 255) return false;
+  if (confirm_frames < 1 || confirm_frames > 255 || pickup_speed_q4 < 0) return false;
   confirm_frames_ = confirm_frames;
+  pickup_speed_q4_ = pickup_speed_q4;
   for (int i = 0; i < n_lines; ++i) {
     const CountLineDef& l = lines[i];
     // Configuration time: double precision geometry, then fixed point.
@@ -86,7 +88,7 @@ std::int32_t Counter::height_above_floor(int line, const Vec3Mm& head) const {
 }
 
 int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity,
-                     bool measured) {
+                     bool measured, const Vec3Mm* vel_q4) {
   if (slot < 0 || slot >= hc::cap::kMaxTracks || id == 0) return 0;
   Slot& s = slots_[slot];
   if (s.id != id) {  // a new person in this row: fresh sides, or the sides of a track just lost nearby
@@ -114,14 +116,21 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
       lost_[best] = Lost{};
       ++handovers_;
     } else {
-      // Picked up inside a band (confirmed late, just before the line): it came from the side it
-      // is on, so leaving the band on the other side counts.
+      // Picked up inside a band (confirmed late, near the line): it came from the side it is on, so
+      // leaving the band on the other side counts; or, walking across the line, from the side it
+      // walks away from.
       for (int li = 0; li < n_lines_; ++li) {
+        const Geo& g = geo_[li];
         std::int64_t s_mm = 0;
         bool within = false;
         line_coords(li, pos, s_mm, within);
-        if (within && s_mm != 0 && s_mm > -geo_[li].hysteresis_mm && s_mm < geo_[li].hysteresis_mm) {
+        if (within && s_mm != 0 && s_mm > -g.hysteresis_mm && s_mm < g.hysteresis_mm) {
           s.line[li].side = s_mm > 0 ? 1 : -1;
+          if (pickup_speed_q4_ > 0 && vel_q4 != nullptr) {
+            const std::int64_t vn_q4 = (g.nx_q16 * vel_q4->x_mm + g.ny_q16 * vel_q4->y_mm + g.nz_q16 * vel_q4->z_mm) >> 16;
+            if (vn_q4 >= pickup_speed_q4_) s.line[li].side = -1;
+            else if (vn_q4 <= -pickup_speed_q4_) s.line[li].side = 1;
+          }
           s.line[li].picked_up_in_band = true;
           s.line[li].pickup_pos = pos;
         }

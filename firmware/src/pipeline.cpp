@@ -103,7 +103,11 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (!p.labeler.init(w, h, p.cfg.label)) return PipelineStatus::bad_parameter;
   // fps 0 = "as fast as the source delivers": the tracker's per-frame noise then assumes 30 frames/s.
   if (!p.tracker.init(p.cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
-  if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones, cfg.count_confirm_frames)) return PipelineStatus::bad_geometry;
+  // Configuration time: the pickup speed in mm per frame x 16.
+  const auto pickup_q4 = static_cast<std::int32_t>(std::lround(cfg.count_pickup_speed_mm_s * 16.0 / (cfg.fps > 0 ? cfg.fps : 30.0)));
+  if (cfg.count_pickup_speed_mm_s < 0) return PipelineStatus::bad_parameter;
+  if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones, cfg.count_confirm_frames, pickup_q4))
+    return PipelineStatus::bad_geometry;
   if (!p.gray_left.resize(w, h) || !p.gray_right.resize(w, h) || !p.mask_left.resize(w, h) ||
       !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h) || !p.bg_disparity_q4.resize(w, h))
     return PipelineStatus::too_large;
@@ -206,7 +210,10 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     if (!t.confirmed) continue;
     ++out.people_tracked;
     Counter::Crossing cr[hc::cap::kMaxLines];
-    const int n = p.counter.observe(i, t.id, r.pos, t.head_mm, cr, hc::cap::kMaxLines, t.updated);
+    const Vec3Mm vel_q4{static_cast<std::int32_t>(t.ekf.x[1].raw >> (Q24::kFracBits - 4)),
+                        static_cast<std::int32_t>(t.ekf.x[3].raw >> (Q24::kFracBits - 4)),
+                        static_cast<std::int32_t>(t.ekf.x[5].raw >> (Q24::kFracBits - 4))};
+    const int n = p.counter.observe(i, t.id, r.pos, t.head_mm, cr, hc::cap::kMaxLines, t.updated, &vel_q4);
     for (int k = 0; k < n && out.n_events < kMaxEventsPerFrame; ++k) {
       CrossingEvent& e = out.events[out.n_events++];
       e.line = cr[k].line;

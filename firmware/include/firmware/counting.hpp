@@ -27,7 +27,9 @@ inline constexpr int kNameCapacity = 24;  // bytes incl. terminator; longer name
 // line or turning back inside the band counts nothing; crossing and coming back counts both.
 // The counter (not the truth, which sees everyone from their first frame) adds one rule: a track
 // first seen inside the band, with no lost track nearby to inherit from, takes the side of the
-// line it is on (the sign of s), since it came from there; leaving on the other side counts.
+// line it is on (the sign of s), since it came from there; leaving on the other side counts. When
+// it is first seen walking across the line (pickup_speed_q4 of init()), it takes the side it walks
+// away from instead.
 struct CountLineDef {
   char name[kNameCapacity] = {};
   Vec3Mm p0, p1;
@@ -66,8 +68,12 @@ class Counter {
   // beyond the band on the new side on this many frames (the crossing frame is the first); meanwhile
   // it is pending as below. 1 = counted at once. Why: a track that overshoots a U-turn made just
   // inside the band (the filter's lag) pokes past it for a frame or two, then comes back.
+  // pickup_speed_q4: a track first seen inside a band while walking across the line at least this
+  // fast along the line's normal (mm per frame x 16) takes the side it walks away from, not the side
+  // it is on: it is crossing (a person first tracked just past the line, e.g. right after the
+  // background has learned, is counted). Slower (standing, lingering): the side it is on. 0 = off.
   [[nodiscard]] bool init(const CountLineDef* lines, int n_lines, const ZoneDef* zones, int n_zones,
-                          int confirm_frames = 1);
+                          int confirm_frames = 1, std::int32_t pickup_speed_q4 = 0);
   void reset();  // forget every track's sides (counts stay with the caller)
   // Call once per frame before observe().
   void begin_frame();
@@ -85,8 +91,9 @@ class Counter {
   // end_frame() kHandoverFrames later unless another track crossed the same line in the same direction
   // at most kRecountFrames after it and within kRecountMm of it (then the coasting track ran ahead of
   // the person's own track, as after an ID swap: the person was counted by that one).
+  // `vel_q4`: the track's velocity (mm per frame x 16), used only for the pickup rule of init().
   int observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm& head, Crossing* out, int capacity,
-              bool measured = true);
+              bool measured = true, const Vec3Mm* vel_q4 = nullptr);
   // Height of `head` above line `line`'s floor plane, mm.
   std::int32_t height_above_floor(int line, const Vec3Mm& head) const;
   // Call once per frame after every observe(): rows not observed this frame are retired. Writes the
@@ -161,6 +168,7 @@ class Counter {
   Geo geo_[hc::cap::kMaxLines] = {};
   int n_lines_ = 0;
   int confirm_frames_ = 1;
+  std::int32_t pickup_speed_q4_ = 0;
   Slot slots_[hc::cap::kMaxTracks];
   Lost lost_[hc::cap::kMaxTracks];
   Counted recent_[kRecent];

@@ -41,6 +41,7 @@ struct PipelineConfig {
   SplitParams split;
   TrackParams track;
   int count_confirm_frames = 1;  // Counter::init's confirm_frames
+  int count_pickup_speed_mm_s = 300;  // Counter::init's pickup speed (0 = off), mm/s
 };
 
 struct FrameIn {

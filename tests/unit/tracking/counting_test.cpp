@@ -101,6 +101,50 @@ TEST(TrackCounting, ATrackPickedUpInsideTheBandCountsWhenItLeavesOnTheOtherSide)
   EXPECT_EQ(t.in + t.out, 0);
 }
 
+// Walks one track through z positions at x = 0, giving the counter the velocity between them.
+Totals walk_with_velocity(Counter& c, std::uint32_t id, std::initializer_list<int> zs) {
+  Totals t;
+  int last = *zs.begin();
+  bool first = true;
+  for (int z : zs) {
+    const int step = first ? (*(zs.begin() + 1) - z) : z - last;  // mm per frame (the first: the next step)
+    const Vec3Mm vel_q4{0, 0, step * 16};
+    c.begin_frame();
+    Counter::Crossing cr[4];
+    const int n = c.observe(0, id, {0, 2000, z}, {0, 1300, z}, cr, 4, true, &vel_q4);
+    for (int i = 0; i < n; ++i) (cr[i].in ? t.in : t.out) += 1;
+    c.end_frame();
+    last = z;
+    first = false;
+  }
+  return t;
+}
+
+TEST(TrackCounting, ATrackPickedUpJustPastTheLineWhileWalkingAcrossItCounts) {
+  const CountLineDef l = door();
+  // 0.3 m/s at 15 frames/s = 20 mm per frame = 320 in mm/frame x 16.
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0, 1, 320));
+  // First seen 150 mm past the line on the "in" side, walking in at 40 mm per frame: it came from
+  // the "out" side, so it has crossed.
+  Totals t = walk_with_velocity(*c, 1, {3850, 3810, 3770, 3730, 3690, 3650});
+  EXPECT_EQ(t.in, 1);
+  EXPECT_EQ(t.out, 0);
+  // The same, walking out (away from the camera) from 150 mm on the "out" side: an "out".
+  t = walk_with_velocity(*c, 2, {4150, 4190, 4230, 4270, 4310, 4350});
+  EXPECT_EQ(t.out, 1);
+  EXPECT_EQ(t.in, 0);
+  // Slower than the pickup speed (10 mm per frame) at the same place: the side it is on, nothing.
+  t = walk_with_velocity(*c, 3, {3850, 3840, 3830, 3820, 3810, 3800, 3750, 3700, 3650});
+  EXPECT_EQ(t.in + t.out, 0);
+  // Rule off (0): the side it is on, as before.
+  auto off = std::make_unique<Counter>();
+  ASSERT_TRUE(off->init(&l, 1, nullptr, 0, 1, 0));
+  t = walk_with_velocity(*off, 1, {3850, 3810, 3770, 3730, 3690, 3650});
+  EXPECT_EQ(t.in + t.out, 0);
+  EXPECT_FALSE(off->init(&l, 1, nullptr, 0, 1, -1));
+}
+
 TEST(TrackCounting, LingeringAndUTurnInsideTheBandCountNothing) {
   const CountLineDef l = door();
   auto c = std::make_unique<Counter>();
