@@ -90,21 +90,26 @@ RefLine ref_from(const LineGeom& g) {
   return r;
 }
 
-TEST(SimTruth, EventListMatchesTheCrossingsOfTheTrajectories) {
-  hc::drivers::sim::Scenario sc;
-  std::string err;
-  ASSERT_TRUE(hc::drivers::sim::load_scenario(std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/uturns.ini", sc, err))
-      << err;
+// A small camera for tests of the scene's geometry only (no rendering).
+hc::hal::CameraInfo geometry_only() {
   hc::hal::CameraInfo info;
-  info.width = 64;  // geometry only: no rendering in this test
+  info.width = 64;
   info.height = 48;
   info.focal_px = 51.35;
   info.cx_px = 31.5;
   info.cy_px = 23.5;
   info.baseline_mm = 120;
   info.fps = 15;
+  return info;
+}
+
+TEST(SimTruth, EventListMatchesTheCrossingsOfTheTrajectories) {
+  hc::drivers::sim::Scenario sc;
+  std::string err;
+  ASSERT_TRUE(hc::drivers::sim::load_scenario(std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/uturns.ini", sc, err))
+      << err;
   hc::drivers::sim::Scene scene;
-  ASSERT_TRUE(scene.init(sc, info, 0, err)) << err;
+  ASSERT_TRUE(scene.init(sc, geometry_only(), 0, err)) << err;
   std::vector<RefLine> lines;
   for (int k = 0; k < scene.line_count(); ++k) lines.push_back(ref_from(scene.line(k)));
   std::map<std::pair<int, int>, int> side;  // (id, line) -> side
@@ -166,16 +171,8 @@ TEST(SimTruth, PeopleNeverJumpBetweenFloorHeights) {
         << err;
     sc.route_weights[0] = 1;  // ground_long, which passes beside the ramp, for everyone
     for (int r = 1; r < 4; ++r) sc.route_weights[r] = 0;
-    hc::hal::CameraInfo info;
-    info.width = 64;  // geometry only: no rendering in this test
-    info.height = 48;
-    info.focal_px = 51.35;
-    info.cx_px = 31.5;
-    info.cy_px = 23.5;
-    info.baseline_mm = 120;
-    info.fps = 15;
     hc::drivers::sim::Scene scene;
-    ASSERT_TRUE(scene.init(sc, info, 0, err)) << err;
+    ASSERT_TRUE(scene.init(sc, geometry_only(), 0, err)) << err;
     std::map<int, std::array<double, 3>> last;  // id -> foot point
     int steps = 0, far_end = 0;
     for (int f = 0; f < 1500; ++f) {
