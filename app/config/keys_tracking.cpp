@@ -59,6 +59,8 @@ static const KeyDesc kTrackingKeys[] = {
      "association gate: Mahalanobis distance of (u, v, d) from the prediction, sigmas"},
     {"vision.track.birth_gate_sigma", KeyType::real, "6.0", 0.5, 40, nullptr,
      "no new track starts from a measurement within this Mahalanobis distance of a live track's prediction (its fragments, or two people merged), sigmas"},
+    {"vision.track.gate_mm", KeyType::integer, "1500", 0, 100000, nullptr,
+     "a track takes no measurement farther than this 3D distance from its predicted position, however wide its Mahalanobis gate has grown while coasting, mm (0 = the Mahalanobis gate alone)"},
     {"vision.track.accel_sigma_mm_s2", KeyType::integer, "3000", 10, 100000, nullptr,
      "process noise: random acceleration of a walking person, mm/s^2"},
     {"vision.track.meas_sigma_uv_px", KeyType::real, "1.5", 0.0625, 100, nullptr,
@@ -170,6 +172,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   tp.tentative_misses = as_int(cfg, "vision.track.tentative_misses");
   tp.gate_sigma_q8 = static_cast<int>(std::lround(cfg.get_real("vision.track.gate_sigma") * 256));
   tp.birth_gate_sigma_q8 = static_cast<int>(std::lround(cfg.get_real("vision.track.birth_gate_sigma") * 256));
+  tp.gate_mm = as_int(cfg, "vision.track.gate_mm");
   tp.accel_sigma_mm_s2 = as_int(cfg, "vision.track.accel_sigma_mm_s2");
   tp.meas_sigma_uv_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_uv_px") * 16));
   tp.meas_sigma_d_q4 = static_cast<int>(std::lround(cfg.get_real("vision.track.meas_sigma_d_px") * 16));

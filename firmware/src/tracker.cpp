@@ -110,6 +110,13 @@ void Tracker::keep_on_floor(Track& t) const {
   for (int k = 0; k < 3; ++k) v[k]->raw -= (dot * up[k]) >> 12;
 }
 
+// Squared 3D distance, mm^2, of a measurement from a track's (predicted) position.
+static std::int64_t dist2_mm(const Track& t, const Measurement& m) {
+  const Vec3Mm p = t.position_mm();
+  const std::int64_t dx = m.x_mm - p.x_mm, dy = m.y_mm - p.y_mm, dz = m.z_mm - p.z_mm;
+  return dx * dx + dy * dy + dz * dz;
+}
+
 void Tracker::step(const Measurement* meas, int n_meas) {
   if (n_meas > hc::cap::kMaxMeasurements) n_meas = hc::cap::kMaxMeasurements;
   if (n_meas < 0) n_meas = 0;
@@ -135,7 +142,8 @@ void Tracker::step(const Measurement* meas, int n_meas) {
     for (int j = 0; j < n_meas; ++j) {
       ekf_innovate(model_, t.ekf, to_meas(meas[j]), in);
       const Q24 m2 = in.ok ? ekf_mahalanobis2(in) : Q24::from_raw(Q24::kMax);
-      gated_[row_track_[r]][j] = in.ok && m2 <= gate2_;
+      const std::int64_t d2 = dist2_mm(t, meas[j]);
+      gated_[row_track_[r]][j] = in.ok && m2 <= gate2_ && (p_.gate_mm <= 0 || d2 <= std::int64_t{p_.gate_mm} * p_.gate_mm);
       near_[row_track_[r]][j] = in.ok && m2 <= birth_gate2_;
       row[j] = gated_[row_track_[r]][j] ? (m2.raw >> 12) + colour_cost(t, meas[j]) : kNoAssignCost;
     }

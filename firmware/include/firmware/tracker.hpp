@@ -17,6 +17,10 @@ struct TrackParams {
   int gate_sigma_q8 = 3 * 256;   // Mahalanobis gate
   int birth_gate_sigma_q8 = 6 * 256;  // no new track from a measurement this near a live track's prediction
                                       // (its fragments, or two people merged: not a new person)
+  int gate_mm = 1500;            // and no measurement farther than this from its predicted position, mm (0 = no
+                                 // cap): the Mahalanobis gate of a track predicted only for a few frames grows
+                                 // wide enough to take the next person along (a track jumping between people
+                                 // across a count line counts a crossing nobody made)
   int tentative_misses = 2;      // a tentative track is dropped after this many misses
   int accel_sigma_mm_s2 = 3000;  // process noise: random acceleration of a walking person, mm/s^2
   int meas_sigma_uv_q4 = 24;     // measurement noise of the region centre u, v, 1/16 px

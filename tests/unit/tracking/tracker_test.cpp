@@ -201,6 +201,40 @@ TEST(TrackTracker, AFragmentBesideATrackedPersonStartsNoTrack) {
   EXPECT_EQ(tracks_after_fragment(1500, 12.0), 2) << "1.5 m away: someone else";
 }
 
+// A walker is hidden; someone else comes into view 1.8 m from where the hidden one would be by now.
+// A Mahalanobis gate wide enough to take them (here 100 sigma: at 6 m 1.8 m is ~80 sigma of the
+// centre; a far track's, coasting, grows that wide) makes the
+// hidden walker's track jump to them; the metric cap (gate_mm) keeps it coasting and gives the
+// newcomer a track of their own. Returns track 1's distance from the newcomer, mm.
+double jump_to_newcomer(int gate_mm) {
+  TrackParams p;
+  p.gate_sigma_q8 = 100 * 256;
+  p.birth_gate_sigma_q8 = 6 * 256;
+  p.gate_mm = gate_mm;
+  auto t = make_tracker(p);
+  double x = -1500;
+  for (int k = 0; k < 20; ++k, x += 40) {
+    const Measurement m = meas_at(x, 500, 6000);
+    t->step(&m, 1);
+  }
+  for (int k = 0; k < 3; ++k, x += 40) t->step(nullptr, 0);
+  const double nx = x + 1800;
+  for (int k = 0; k < 4; ++k, x += 40) {
+    const Measurement m = meas_at(nx, 500, 6000);
+    t->step(&m, 1);
+  }
+  const Track* tr = find_id(*t, 1);
+  EXPECT_NE(tr, nullptr);
+  if (!tr) return 0;
+  const Vec3Mm q = tr->position_mm();
+  return std::hypot(q.x_mm - nx, q.y_mm - 500.0, q.z_mm - 6000.0);
+}
+
+TEST(TrackTracker, AHiddenWalkersTrackDoesNotJumpToSomeoneFarOff) {
+  EXPECT_LT(jump_to_newcomer(0), 400) << "no cap: the wide gate takes the newcomer";
+  EXPECT_GT(jump_to_newcomer(1500), 1200) << "capped at 1.5 m: track 1 coasts on";
+}
+
 // Two people walk toward each other and pass; during the pass the labeling sees one merged blob
 // for a few frames (or nothing). IDs must stay with the people.
 TEST(TrackTracker, IdsStableThroughCrossingAndOcclusion) {
