@@ -6,7 +6,7 @@ JOBS      ?= $(shell nproc 2>/dev/null || echo 2)
 WERROR    ?= ON
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build run test asan bench boards lint clean
+.PHONY: all deps configure build run test asan bench boards lint arm-check clean
 
 all: build
 
@@ -44,6 +44,10 @@ bench: build
 
 lint:
 	ci/check_firmware_includes.sh
+
+# The vision core bit-identical on aarch64 (cross-built, run under qemu) and x86-64: ci/arm_check.sh.
+arm-check:
+	ci/arm_check.sh
 
 clean:
 	rm -rf $(BUILD_DIR) $(ASAN_DIR) build-board-*
