@@ -1,4 +1,4 @@
-# Makefile — the front door: make, make run, make test, make bench, make asan. CMake does the building.
+# Makefile — the front door: make, make run, make test, make bench, make asan, make fuzz. CMake does the building.
 BOARD     ?= host-sim
 BUILD_DIR ?= build
 ASAN_DIR  ?= build-asan
@@ -6,7 +6,7 @@ JOBS      ?= $(shell nproc 2>/dev/null || echo 2)
 WERROR    ?= ON
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build run test asan bench boards lint arm-check clean
+.PHONY: all deps configure build run test asan bench boards lint arm-check fuzz clean
 
 all: build
 
@@ -48,6 +48,10 @@ lint:
 # The vision core bit-identical on aarch64 (cross-built, run under qemu) and x86-64: ci/arm_check.sh.
 arm-check:
 	ci/arm_check.sh
+
+# libFuzzer + ASan/UBSan harnesses (tests/fuzz/) for everything that parses outside bytes, FUZZ_SECONDS (60) each: ci/fuzz.sh.
+fuzz:
+	ci/fuzz.sh
 
 clean:
 	rm -rf $(BUILD_DIR) $(ASAN_DIR) build-board-*

@@ -368,7 +368,9 @@ std::string Config::dump() const {
 std::string Config::to_file_text() const {
   std::string out = "# written by headcount (config save)\n";
   for (const auto& [k, e] : values_) {
-    bool needs_quotes = e.value.empty() || e.value.find('#') != std::string::npos;
+    // Quoted when reading it back unquoted would change it: a comment, spaces at either end, quotes.
+    const bool needs_quotes = e.value.empty() || e.value.find('#') != std::string::npos || trim(e.value) != e.value ||
+                              e.value.front() == '"';
     out += k + " = " + (needs_quotes ? "\"" + e.value + "\"" : e.value) + "\n";
   }
   return out;

@@ -69,6 +69,7 @@ void Console::feed(const std::uint8_t* p, std::size_t n) {
     const std::uint8_t c = p[i];
     const bool was_cr = last_cr_;
     last_cr_ = false;
+    if (escape_ != 0 && c < 0x20) escape_ = 0;  // a control byte ends an unfinished sequence: CR, LF, Ctrl-C always act
     if (escape_ == 1) {  // ESC seen: '[' starts a CSI sequence, anything else ends it
       escape_ = c == '[' ? 2 : 0;
       continue;

@@ -39,9 +39,10 @@ struct ConsoleConfig {
 
 // Feed bytes with feed() (or let poll() read them from the port); complete lines are executed.
 // Line editing: backspace/DEL erase, Ctrl-U erases the line, Ctrl-C abandons it, ANSI escape
-// sequences (arrow keys) are ignored, CR, LF or CR LF end a line. A line longer than
-// kLineBytes - 1 is discarded whole with an error when it ends; a line with other control or
-// non-ASCII bytes is rejected with an error. Nothing is ever executed from a partial line.
+// sequences (arrow keys) are ignored (a control byte ends an unfinished one), CR, LF or CR LF end
+// a line. A line longer than kLineBytes - 1 is discarded whole with an error when it ends; a line
+// with other control or non-ASCII bytes is rejected with an error. Nothing is ever executed from
+// a partial line.
 // Thread safety: one thread (the console thread). Commands may allocate (not the vision thread).
 class Console {
  public:

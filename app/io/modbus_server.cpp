@@ -293,6 +293,9 @@ void ModbusServer::rtu_loop() {
       ::usleep(kSelectSliceMs * 1000);  // the other end of a pty went away; wait for it to return
       if (!(pf.revents & POLLIN)) continue;
     }
+    // A frame being discarded keeps nothing: read on into the start of buf (with a full buffer the
+    // read asked for 0 bytes, and the server spun on a readable line for ever).
+    if (discard) len = 0;
     const ssize_t n = ::read(fd, buf + len, sizeof buf - static_cast<std::size_t>(len));
     if (n <= 0) continue;
     if (discard) continue;

@@ -3,11 +3,13 @@
 
 #include <fcntl.h>
 #include <png.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 
 #include <csetjmp>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -89,6 +91,14 @@ bool pnm_header_from(Getc&& getc, PnmHeader& h, const char* path, std::string& e
   return true;
 }
 
+// Bytes from the read position to the end of a regular file; SIZE_MAX when that is unknown.
+std::size_t bytes_left(std::FILE* f) {
+  struct stat st {};
+  const long at = std::ftell(f);
+  if (at < 0 || ::fstat(::fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) return SIZE_MAX;
+  return st.st_size > at ? static_cast<std::size_t>(st.st_size - at) : 0;
+}
+
 bool pnm_header(std::FILE* f, PnmHeader& h, const char* path, std::string& err) {
   return pnm_header_from([f]() { return std::fgetc(f); }, h, path, err);
 }
@@ -101,6 +111,8 @@ bool read_pnm(std::FILE* f, const std::string& path, Image& out, std::string& er
   out.channels = h.channels;
   const std::size_t n = static_cast<std::size_t>(h.width) * static_cast<std::size_t>(h.height) *
                         static_cast<std::size_t>(h.channels);
+  // A header can claim any size: the data must be in the file before it is allocated for.
+  if (n * (h.maxval < 256 ? 1u : 2u) > bytes_left(f)) return fail(err, path, "truncated PGM/PPM data");
   if (h.maxval < 256) {
     out.bits = 8;
     out.pixels16.clear();
@@ -138,10 +150,11 @@ struct PngSource {
   png_rw_ptr read_fn;
 };
 
+// file_bytes (0 = unknown): the file's size, which bounds the image a header may claim.
 template <typename Sink>
 bool decode_png(std::FILE* f, const PngSource* src, bool force8, int want_channels, std::string& msg, int& width,
                 int& height, int& channels, int& bits, Sink&& header_sink, void* row_ctx,
-                std::uint8_t* (*row_ptr)(void*, int)) {
+                std::uint8_t* (*row_ptr)(void*, int), std::size_t file_bytes = 0) {
   png_structp png = src == nullptr
                         ? png_create_read_struct(PNG_LIBPNG_VER_STRING, &msg, png_error_fn, png_warning_fn)
                         : png_create_read_struct_2(PNG_LIBPNG_VER_STRING, &msg, png_error_fn, png_warning_fn,
@@ -169,6 +182,13 @@ bool decode_png(std::FILE* f, const PngSource* src, bool force8, int want_channe
   const png_uint_32 h = png_get_image_height(png, info);
   const int color = png_get_color_type(png, info);
   const int depth = png_get_bit_depth(png, info);
+  // A header can claim any size: before the caller allocates for the rows, the compressed data
+  // must be able to hold them (deflate expands at most 1032:1; each row has a filter byte).
+  if (file_bytes != 0 && static_cast<std::size_t>(h) * (png_get_rowbytes(png, info) + 1u) / 1032u > file_bytes) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    msg = "PNG data too short for its image size";
+    return false;
+  }
   if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
   if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
   if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
@@ -312,8 +332,9 @@ bool read_image(const std::string& path, Image& out, std::string& err) {
     }
     return true;
   };
+  const std::size_t size = bytes_left(f.get());
   if (!decode_png(f.get(), nullptr, false, 0, msg, out.width, out.height, out.channels, out.bits, header, &rows,
-                  image_row))
+                  image_row, size == SIZE_MAX ? 0 : size))
     return fail(err, path, msg.empty() ? "PNG decode failed" : msg.c_str());
   return true;
 }

@@ -15,6 +15,14 @@ int bayer_colour(const char* pattern, int x, int y) {
   return c == 'R' ? 0 : (c == 'G' ? 1 : 2);
 }
 
+// Neighbour index i (i in [-1, n]) mirrored about the border, which keeps the Bayer phase; in a
+// frame one pixel wide or high there is nothing to mirror to: the pixel itself.
+int neighbour(int i, int n) {
+  if (i < 0) i = 1;
+  if (i >= n) i = n - 2;
+  return i < 0 ? 0 : i;
+}
+
 }  // namespace
 
 void demosaic_bayer(const std::uint8_t* raw, int width, int height, const char* pattern, hal::PixelFormat format,
@@ -27,9 +35,9 @@ void demosaic_bayer(const std::uint8_t* raw, int width, int height, const char* 
       int sum[3] = {0, 0, 0}, cnt[3] = {0, 0, 0};
       const int own = bayer_colour(pattern, x, y);
       for (int dy = -1; dy <= 1; ++dy) {
-        const int yy = y + dy < 0 ? y + 1 : (y + dy >= height ? y - 1 : y + dy);
+        const int yy = neighbour(y + dy, height);
         for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = x + dx < 0 ? x + 1 : (x + dx >= width ? x - 1 : x + dx);
+          const int xx = neighbour(x + dx, width);
           const int c = bayer_colour(pattern, xx, yy);
           if (c == own && (dx != 0 || dy != 0)) continue;
           sum[c] += raw[static_cast<std::size_t>(yy) * static_cast<std::size_t>(width) + static_cast<std::size_t>(xx)];

@@ -3,6 +3,7 @@
 
 #include <sys/stat.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -20,11 +21,12 @@ bool file_exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
+// A finite number: strtod also takes "nan" and "inf", and NaN passes every range check.
 bool to_double(const std::string& s, double& v) {
   if (s.empty()) return false;
   char* end = nullptr;
   v = std::strtod(s.c_str(), &end);
-  return end != nullptr && *end == '\0';
+  return end != nullptr && *end == '\0' && std::isfinite(v);
 }
 
 bool to_long(const std::string& s, long long& v) {
@@ -131,8 +133,9 @@ bool parse_calib_text(const std::string& text, const std::string& origin, Replay
       err = origin + ": missing key " + required[i];
       return false;
     }
-  if (out.info.focal_px <= 0 || out.info.baseline_mm <= 0 || out.info.fps < 0) {
-    err = origin + ": focal_px and baseline_mm must be > 0, fps >= 0";
+  // fps 0 = unknown; a positive fps below 0.001 overflows ReplayCamera's frame times (frame * 1e6 / fps us).
+  if (out.info.focal_px <= 0 || out.info.baseline_mm <= 0 || (out.info.fps != 0 && out.info.fps < 0.001)) {
+    err = origin + ": focal_px and baseline_mm must be > 0, fps 0 (unknown) or >= 0.001";
     return false;
   }
   out.info.format = hal::PixelFormat::rgb8;

@@ -3,6 +3,7 @@
 
 #include "common/ini_lines.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -10,11 +11,12 @@
 namespace hc::drivers::sim {
 namespace {
 
+// A finite number: strtod also takes "nan" and "inf", and NaN passes every range check below.
 bool num(const std::string& s, double& v) {
   if (s.empty()) return false;
   char* end = nullptr;
   v = std::strtod(s.c_str(), &end);
-  return end != nullptr && *end == '\0';
+  return end != nullptr && *end == '\0' && std::isfinite(v);
 }
 
 // "a,b,c" -> numbers; exactly `n` of them unless n == 0 (any count >= 1).
@@ -141,8 +143,8 @@ bool apply(Scenario& sc, const std::string& key, const std::string& val, std::st
       const std::size_t colon = item.find(':');
       double f = 0, g = 0;
       if (colon == std::string::npos || !num(trim(item.substr(0, colon)), f) || !num(trim(item.substr(colon + 1)), g) ||
-          f < 0 || g < 0.1 || g > 4) {
-        why = key + ": expected FRAME:GAIN,FRAME:GAIN,... with gain in [0.1, 4]";
+          f < 0 || f > 4294967295.0 || g < 0.1 || g > 4) {
+        why = key + ": expected FRAME:GAIN,FRAME:GAIN,... with FRAME in [0, 4294967295] and gain in [0.1, 4]";
         return false;
       }
       sc.gain_steps.push_back(GainStep{static_cast<std::uint32_t>(f), g});

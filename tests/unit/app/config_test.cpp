@@ -99,6 +99,20 @@ TEST(Config, SaveRoundTrip) {
   EXPECT_EQ(d.get_str("mode"), "c");
 }
 
+TEST(Config, SaveRoundTripKeepsSpacesAndQuotes) {
+  // The console's `config set console.pin " 12"` then `config save` wrote `console.pin =  12`,
+  // which reads back as "12" (found by tests/fuzz/fuzz_config.cpp).
+  for (const std::string v : {"\" 12\"", "\"12 \"", "\"\t1\t\"", "\"\"x\"\"", "\"x", "\"x\r\"", "a # b"}) {
+    Config c(kTestKeys);
+    std::string err;
+    ASSERT_TRUE(c.set("net.bind", v, Origin{"console", 0}, err)) << err;
+    const std::string stored = c.get_str("net.bind");
+    Config d(kTestKeys);
+    ASSERT_TRUE(d.load_text(c.to_file_text(), "saved.conf", err)) << err;
+    EXPECT_EQ(d.get_str("net.bind"), stored) << c.to_file_text();
+  }
+}
+
 // The shipped boards' files are valid against the full schema.
 TEST(Config, ShippedBoardsLoad) {
   for (const char* b : {"host-sim", "rpi4-bb2"}) {

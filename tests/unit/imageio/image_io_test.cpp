@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -143,6 +144,46 @@ TEST(ImageIo, MalformedFilesFailCleanly) {
   // unsupported combinations are refused, not written
   EXPECT_FALSE(hc::drivers::write_image8(dir + "/rgb.pgm", 4, 4, 3, px.data(), 12, err));
   EXPECT_FALSE(hc::drivers::write_image8(dir + "/x.bmp", 4, 4, 3, px.data(), 12, err));
+}
+
+TEST(ImageIo, LyingHeaderCostsNoPixelMemory) {
+  // A few bytes whose header claims a large image fail before the pixels are allocated (a
+  // 20-byte "P5 65535 65535 255" asked for 4 GB: found by tests/fuzz/fuzz_image_io.cpp).
+  const std::string dir = temp_dir();
+  std::string err;
+  for (const char* text : {"P5\n8000 8000\n255\nshort", "P6\n3000 3000\n65535\nshort"}) {
+    std::FILE* f = std::fopen((dir + "/lie.pgm").c_str(), "wb");
+    std::fputs(text, f);
+    std::fclose(f);
+    Image img;
+    EXPECT_FALSE(hc::drivers::read_image(dir + "/lie.pgm", img, err)) << text;
+    EXPECT_NE(err.find("lie.pgm"), std::string::npos) << err;
+    EXPECT_EQ(img.pixels8.capacity() + img.pixels16.capacity(), 0u) << text;
+  }
+  // A valid 1 x 1 PNG whose IHDR (CRC recomputed) says 8000 x 8000.
+  const std::uint8_t one = 7;
+  ASSERT_TRUE(hc::drivers::write_image8(dir + "/one.png", 1, 1, 1, &one, 1, err)) << err;
+  std::FILE* f = std::fopen((dir + "/one.png").c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  std::vector<std::uint8_t> png(4096);
+  png.resize(std::fread(png.data(), 1, png.size(), f));
+  std::fclose(f);
+  ASSERT_GT(png.size(), 33u);
+  for (int i : {16, 20}) {
+    png[i] = 0;
+    png[i + 1] = 0;
+    png[i + 2] = 8000 >> 8;
+    png[i + 3] = 8000 & 0xFF;
+  }
+  const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, png.data() + 12, 17));
+  for (int k = 0; k < 4; ++k) png[29 + k] = static_cast<std::uint8_t>(crc >> (24 - 8 * k));
+  f = std::fopen((dir + "/lie.png").c_str(), "wb");
+  std::fwrite(png.data(), 1, png.size(), f);
+  std::fclose(f);
+  Image img;
+  EXPECT_FALSE(hc::drivers::read_image(dir + "/lie.png", img, err));
+  EXPECT_NE(err.find("lie.png"), std::string::npos) << err;
+  EXPECT_EQ(img.pixels8.capacity() + img.pixels16.capacity(), 0u);
 }
 
 TEST(ImageIo, ArenaReaderMatchesTheLibpngReaderAndReportsAFullArena) {

@@ -161,6 +161,19 @@ TEST(IoConsole, BinaryNoiseNeverExecutesAndNeverWedges) {
   EXPECT_TRUE(has(r.run("sta\x01tus\n"), "error: unreadable input"));
 }
 
+TEST(IoConsole, ControlBytesEndAnEscapeSequence) {
+  // Line noise that leaves the console inside an ESC [ sequence must not swallow the Ctrl-C, CR
+  // or LF that follow (found by tests/fuzz/fuzz_console.cpp).
+  Rig r;
+  r.run("status\x1b[1;");
+  EXPECT_TRUE(has(r.run("\x03version\n"), "Modbus map 1"));
+  r.run("\x1b[");
+  EXPECT_TRUE(has(r.run("\nversion\n"), "Modbus map 1"));
+  r.run("ver\x1b");
+  EXPECT_TRUE(has(r.run("\x03version\n"), "Modbus map 1"));
+  EXPECT_TRUE(has(r.run("vers\x1b[Dion\n"), "Modbus map 1"));  // an arrow key is still ignored
+}
+
 TEST(IoConsole, LineEditing) {
   Rig r;
   EXPECT_TRUE(has(r.run("verx\x7fsion\n"), "Modbus map 1"));         // DEL

@@ -360,4 +360,17 @@ TEST(SimScenarios, ErrorsNameTheLine) {
   EXPECT_EQ(sc.gain_steps[1].frame, 20u);
 }
 
+TEST(SimScenarios, NonFiniteAndUnrepresentableNumbersAreErrors) {
+  // strtod takes "nan" and "inf", and NaN passes every range check; cast to int they were
+  // undefined behaviour (found by tests/fuzz/fuzz_scenario.cpp).
+  Scenario sc;
+  std::string err;
+  for (const char* text : {"width = nan\n", "frames = nan\n", "tilt_deg = nan\n", "line.a.hysteresis_mm = nan\n",
+                           "dwell_s = nan,1\n", "zone.z.rect = 0,0,inf,1\n", "gain_steps = nan:1\n", "gain_steps = 1e20:1\n"}) {
+    EXPECT_FALSE(hc::drivers::sim::parse_scenario(text, "s.ini", sc, err)) << text;
+    EXPECT_NE(err.find("s.ini:1"), std::string::npos) << text << err;
+  }
+  EXPECT_TRUE(hc::drivers::sim::parse_scenario("gain_steps = 4294967295:1\n", "s.ini", sc, err)) << err;
+}
+
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands/commands.hpp"
@@ -314,6 +315,20 @@ TEST(SimReplay, HeadcountSimWritesAReplayThatPlaysBackFrameExact) {
   ASSERT_EQ(grey.grab(fg, 100), hc::hal::Status::ok) << grey.last_error();
 }
 
+TEST(SimReplay, CalibRejectsNonFiniteNumbersAndAnFpsTooSmallToTime) {
+  // NaN passed every check ("focal_px = nan" was accepted, "width = nan" cast to long), and a
+  // tiny fps overflowed the frame time cast in ReplayCamera::grab (found by tests/fuzz/fuzz_replay.cpp).
+  const std::string base = "width=8\nheight=8\nfocal_px=10\ncx=3.5\ncy=3.5\nbaseline_mm=120\n";
+  hc::drivers::ReplayCalib calib;
+  std::string err;
+  for (const char* bad : {"focal_px=nan\n", "baseline_mm=inf\n", "cx=nan\n", "fps=nan\n", "fps=1e-300\n", "width=nan\n"}) {
+    EXPECT_FALSE(hc::drivers::parse_calib_text(base + bad, "calib.ini", calib, err)) << bad;
+    EXPECT_NE(err.find("calib.ini"), std::string::npos) << err;
+  }
+  for (const char* ok : {"fps=0\n", "fps=0.5\n", "fps=30\n"})
+    EXPECT_TRUE(hc::drivers::parse_calib_text(base + ok, "calib.ini", calib, err)) << ok << err;
+}
+
 TEST(SimReplay, ReplayCameraReportsMissingOrBrokenDirectories) {
   struct NoClock final : hc::hal::Clock {
     std::uint64_t now_us() const override { return 0; }
@@ -350,6 +365,24 @@ TEST(SimReplay, BayerDemosaicKeepsFlatColoursFlat) {
     ASSERT_EQ(rgb[3 * i], 200) << i;
     ASSERT_EQ(rgb[3 * i + 1], 100) << i;
     ASSERT_EQ(rgb[3 * i + 2], 50) << i;
+  }
+}
+
+TEST(SimReplay, BayerDemosaicOfOnePixelWideOrHighFramesStaysInside) {
+  // calib.ini allows width = 1 or height = 1; the 3x3 neighbourhood must stay inside the frame
+  // (it read one pixel before and one row after the mosaic: found by tests/fuzz/fuzz_decode.cpp).
+  // The frame is 0 between guard bytes of 255: any sample from outside shows in the output.
+  for (const auto& [w, h] : {std::pair{1, 4}, std::pair{4, 1}, std::pair{1, 1}}) {
+    const std::size_t n = static_cast<std::size_t>(w * h);
+    std::vector<std::uint8_t> mem(3 * n + 8, 255), rgb(3 * n, 1), grey(n, 1);
+    std::fill(mem.begin() + static_cast<std::ptrdiff_t>(n), mem.begin() + static_cast<std::ptrdiff_t>(2 * n), 0);
+    const std::uint8_t* raw = mem.data() + n;
+    for (const char* pattern : {"RGGB", "GBRG"}) {
+      hc::drivers::demosaic_bayer(raw, w, h, pattern, hc::hal::PixelFormat::rgb8, rgb.data(), 3 * static_cast<std::size_t>(w));
+      hc::drivers::demosaic_bayer(raw, w, h, pattern, hc::hal::PixelFormat::gray8, grey.data(), static_cast<std::size_t>(w));
+      for (std::size_t i = 0; i < 3 * n; ++i) ASSERT_EQ(rgb[i], 0) << w << "x" << h << " " << pattern << " " << i;
+      for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(grey[i], 0) << w << "x" << h << " " << pattern << " " << i;
+    }
   }
 }
 
