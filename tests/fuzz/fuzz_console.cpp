@@ -15,6 +15,7 @@
 #include "cli.hpp"
 #include "fake/fake_backends.hpp"
 #include "io/console.hpp"
+#include "../unit/io/tiny_appliance.hpp"
 
 namespace {
 
@@ -29,33 +30,12 @@ struct World {
 World& world() {
   static World* w = [] {
     auto* n = new World;
-    hc::app::Config cfg;
     std::string err;
-    const std::vector<std::string> sets = {"status.enabled=false", "console.device=none", "modbus.tcp.port=0",
-                                           "storage.dir=", "gpio.driver=null", "camera.width=64", "camera.height=48",
-                                           "camera.focal_px=51.35", "camera.cx=31.5", "camera.cy=23.5",
-                                           "run.max_disparity=16"};
-    if (!hc::app::load_layered_config(std::string(HC_SOURCE_DIR) + "/board/host-sim", "", sets, cfg, err)) {
-      std::fprintf(stderr, "fuzz_console: configuration: %s\n", err.c_str());
+    n->app = hc::test::make_tiny_appliance(n->clock, err);
+    if (!n->app) {
+      std::fprintf(stderr, "fuzz_console: appliance: %s\n", err.c_str());
       std::abort();
     }
-    hc::hal::CameraInfo info;
-    info.width = 64;
-    info.height = 48;
-    info.format = hc::hal::PixelFormat::rgb8;
-    info.focal_px = 51.35;
-    info.cx_px = 31.5;
-    info.cy_px = 23.5;
-    info.baseline_mm = 120;
-    auto cam = std::make_unique<hc::drivers::FakeCamera>(info);
-    for (int i = 0; i < 3; ++i)
-      cam->frames.emplace_back(std::vector<std::uint8_t>(64 * 48 * 3, 80), std::vector<std::uint8_t>(64 * 48 * 3, 80));
-    n->app = std::make_unique<hc::app::Appliance>();
-    if (!n->app->init(cfg, err, std::move(cam), &n->clock)) {
-      std::fprintf(stderr, "fuzz_console: init: %s\n", err.c_str());
-      std::abort();
-    }
-    for (int i = 0; i < 3; ++i) n->app->step();
     return n;
   }();
   return *w;

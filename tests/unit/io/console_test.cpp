@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "cli.hpp"
 #include "fake/fake_backends.hpp"
 #include "io/console.hpp"
+#include "tiny_appliance.hpp"
 
 namespace {
 
@@ -26,26 +28,12 @@ struct Rig {
   std::unique_ptr<hc::app::io::Console> console;
 
   explicit Rig(const std::string& pin = "2468") {
-    hc::app::Config cfg;
     std::string err;
-    const std::vector<std::string> sets = {"status.enabled=false", "console.device=none", "modbus.tcp.port=0",
-                                           "storage.dir=", "gpio.driver=null", "camera.width=64", "camera.height=48",
-                                           "camera.focal_px=51.35", "camera.cx=31.5", "camera.cy=23.5",
-                                           "run.max_disparity=16"};
-    EXPECT_TRUE(hc::app::load_layered_config(std::string(HC_SOURCE_DIR) + "/board/host-sim", "", sets, cfg, err)) << err;
-    hc::hal::CameraInfo info;
-    info.width = 64;
-    info.height = 48;
-    info.format = hc::hal::PixelFormat::rgb8;
-    info.focal_px = 51.35;
-    info.cx_px = 31.5;
-    info.cy_px = 23.5;
-    info.baseline_mm = 120;
-    auto cam = std::make_unique<hc::drivers::FakeCamera>(info);
-    for (int i = 0; i < 3; ++i) cam->frames.emplace_back(std::vector<std::uint8_t>(64 * 48 * 3, 80), std::vector<std::uint8_t>(64 * 48 * 3, 80));
-    app = std::make_unique<hc::app::Appliance>();
-    EXPECT_TRUE(app->init(cfg, err, std::move(cam), &clock)) << err;
-    for (int i = 0; i < 3; ++i) app->step();
+    app = hc::test::make_tiny_appliance(clock, err);
+    if (!app) {  // no rig, no test: say why and stop
+      std::fprintf(stderr, "console_test: appliance: %s\n", err.c_str());
+      std::abort();
+    }
     hc::app::io::ConsoleConfig cc;
     cc.pin = pin;
     cc.save_path = "/tmp/x/site.conf";
