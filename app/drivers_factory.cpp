@@ -1,6 +1,8 @@
 // app/drivers_factory.cpp — builds the HAL backends a configuration selects.
 #include "drivers_factory.hpp"
 
+#include <cstdio>
+
 #include "factory_camera.hpp"
 
 #include "linux/watchdogs.hpp"
@@ -24,6 +26,17 @@ hal::CameraInfo camera_info_from_config(const Config& cfg) {
 
 std::unique_ptr<hal::StereoCamera> make_camera(const Config& cfg, hal::Clock& clock, std::string& err) {
   const std::string& d = cfg.get_str("camera.driver");
+  // The pattern and simulated cameras wait out camera.fps's period; one at least camera.timeout_ms
+  // long would make every wait a timeout (a camera fault), so it is a configuration error.
+  const double fps = cfg.get_real("camera.fps");
+  const long long timeout_ms = cfg.get_int("camera.timeout_ms");
+  if ((d == "pattern" || d == "sim") && fps > 0 && 1000.0 / fps >= static_cast<double>(timeout_ms)) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "camera.fps %g paces frames %.0f ms apart, not less than camera.timeout_ms %lld",
+                  fps, 1000.0 / fps, timeout_ms);
+    err = cfg.origin_of("camera.fps") + ": " + buf;
+    return nullptr;
+  }
   // The real-camera factories apply the camera.* wrappers themselves; these get them here.
   auto wrapped = [&](std::unique_ptr<hal::StereoCamera> cam) {
     return cam ? wrap_camera(std::move(cam), cfg, clock, err) : nullptr;

@@ -18,7 +18,7 @@ std::string num(double v) {
 std::string form(const KeyDesc& d) {
   switch (d.type) {
     case KeyType::integer: return "integer " + num(d.min) + ".." + num(d.max);
-    case KeyType::real: return "number " + num(d.min) + ".." + num(d.max);
+    case KeyType::real: return (d.choices ? std::string("0 or number ") : std::string("number ")) + num(d.min) + ".." + num(d.max);
     case KeyType::boolean: return "true/false";
     case KeyType::string: return d.choices ? std::string("text, ≤ ") + d.choices + " chars" : "text";
     case KeyType::choice: {

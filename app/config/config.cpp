@@ -99,7 +99,8 @@ std::string fmt_num(double v) {
 std::string expected_form(const KeyDesc& d) {
   switch (d.type) {
     case KeyType::integer: return "an integer " + fmt_num(d.min) + ".." + fmt_num(d.max);
-    case KeyType::real: return "a number " + fmt_num(d.min) + ".." + fmt_num(d.max);
+    case KeyType::real:
+      return (d.choices ? std::string("0 or ") : std::string()) + "a number " + fmt_num(d.min) + ".." + fmt_num(d.max);
     case KeyType::boolean: return "true or false";
     case KeyType::string:
       return d.choices ? std::string("text of at most ") + d.choices + " characters" : "text";
@@ -153,7 +154,7 @@ bool Config::check_value(const KeyDesc& d, const std::string& key, const std::st
     }
     case KeyType::real: {
       double v = 0;
-      ok = parse_real(value, v) && v >= d.min && v <= d.max;
+      ok = parse_real(value, v) && ((v >= d.min && v <= d.max) || (d.choices && v == 0));
       break;
     }
     case KeyType::boolean: {
@@ -299,6 +300,11 @@ bool Config::validate(std::string& err) const {
     }
   }
   return true;
+}
+
+std::string Config::origin_of(const std::string& key) const {
+  auto it = values_.find(key);
+  return it != values_.end() ? it->second.origin.str() : std::string("default");
 }
 
 const std::string& Config::raw(const std::string& key) const {

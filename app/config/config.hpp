@@ -19,7 +19,8 @@ struct KeyDesc {
   const char* default_value;
   double min;           // integer/real/vec3 components: inclusive range
   double max;
-  const char* choices;  // choice: "a|b|c"; string: nullptr or max length as text, e.g. "63"
+  const char* choices;  // choice: "a|b|c"; string: nullptr or max length as text, e.g. "63";
+                        // real: nullptr, or "0" when 0 (an "off" value) is allowed below min
   const char* help;     // one line for docs/config.md and `config show`
 };
 
@@ -56,6 +57,8 @@ class Config {
   const std::string& get_str(const std::string& key) const;
   Vec3 get_vec3(const std::string& key) const;
   bool has(const std::string& key) const;  // set explicitly or has a default
+  // Where a key's value came from ("FILE:LINE", "--set", or "default"), for cross-key errors.
+  std::string origin_of(const std::string& key) const;
   // Instance names used under a pattern prefix, e.g. instances("line") -> {"entrance", "gallery"},
   // in the order they first appeared.
   std::vector<std::string> instances(const std::string& prefix) const;

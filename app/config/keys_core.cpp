@@ -11,7 +11,9 @@ static const KeyDesc kCoreKeys[] = {
      "camera backend: pattern = moving test pattern, sim = simulated atrium, replay = recorded directory"},
     {"camera.width", KeyType::integer, "640", 16, 4096, nullptr, "image width, pixels (pattern/sim/null cameras)"},
     {"camera.height", KeyType::integer, "480", 16, 4096, nullptr, "image height, pixels"},
-    {"camera.fps", KeyType::real, "30", 0, 240, nullptr, "frame rate the camera is paced at; 0 = as fast as possible"},
+    {"camera.fps", KeyType::real, "30", 0.001, 240, "0",
+     "frame rate the camera is paced at; 0 = as fast as possible (pattern/sim: a frame period of at least "
+     "camera.timeout_ms is an error)"},
     {"camera.focal_px", KeyType::real, "513.5", 1, 100000, nullptr,
      "focal length in pixels, f/p (Bumblebee2: 3.8 mm / 7.4 um = 513.5 at 640x480)"},
     {"camera.cx", KeyType::real, "319.5", -10000, 10000, nullptr, "principal point u0, pixels"},

@@ -87,7 +87,14 @@ bool apply(Scenario& sc, const std::string& key, const std::string& val, std::st
     (key == "width" ? sc.width : sc.height) = static_cast<int>(tmp);
     return true;
   }
-  if (key == "fps") return real(sc.fps, 0, 240);
+  if (key == "fps") {  // 0 = simulated time steps 1/30 s; below 1 frame/s people cross the image between frames
+    if (!real(sc.fps, 0, 240)) return false;
+    if (sc.fps > 0 && sc.fps < 1) {
+      why = key + ": expected 0 or a number in [1, 240]";
+      return false;
+    }
+    return true;
+  }
   if (key == "focal_px") return real(sc.focal_px, 0, 100000);
   if (key == "cx") return real(sc.cx, -10000, 10000);
   if (key == "cy") return real(sc.cy, -10000, 10000);

@@ -11,7 +11,7 @@ grep -q "refusing to start" "$TMP/err" || fail "no refusal message"
 printf 'camera.fps = fast\n' > "$TMP/site.conf"
 "$HEADCOUNT" run --board board/host-sim --config "$TMP/site.conf" 2>"$TMP/err" </dev/null
 [ $? -eq 1 ] || fail "malformed value accepted"
-grep -q "site.conf:1: key 'camera.fps': expected a number 0..240, got 'fast'" "$TMP/err" || { cat "$TMP/err"; fail "bad message"; }
+grep -q "site.conf:1: key 'camera.fps': expected 0 or a number 0.001..240, got 'fast'" "$TMP/err" || { cat "$TMP/err"; fail "bad message"; }
 
 "$HEADCOUNT" run --board board/host-sim --set camera.width=99999 2>"$TMP/err" </dev/null
 [ $? -eq 1 ] || fail "out-of-range --set accepted"

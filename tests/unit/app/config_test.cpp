@@ -88,6 +88,21 @@ TEST(Config, RequiredKeysAndInstances) {
   EXPECT_FALSE(c.load_text("line.door.p0_mm = 0,0\n", "l.conf", err));
 }
 
+TEST(Config, ARealKeyMayAllowZeroBelowItsRange) {
+  const KeyDesc keys[] = {{"rate", KeyType::real, "30", 0.001, 240, "0", "rate; 0 = off"},
+                          {"gain", KeyType::real, "1", 0.5, 2, nullptr, "gain"}};
+  Config c(keys);
+  std::string err;
+  EXPECT_TRUE(c.set_assignment("rate=0", "--set", err)) << err;
+  EXPECT_TRUE(c.set_assignment("rate=0.001", "--set", err)) << err;
+  EXPECT_FALSE(c.set_assignment("rate=0.0005", "--set", err));
+  EXPECT_NE(err.find("0 or a number 0.001..240"), std::string::npos) << err;
+  EXPECT_FALSE(c.set_assignment("rate=-0.5", "--set", err));
+  EXPECT_FALSE(c.set_assignment("gain=0", "--set", err));  // no "0" marker: 0 is out of range
+  EXPECT_EQ(c.origin_of("rate"), "--set");
+  EXPECT_EQ(c.origin_of("gain"), "default");
+}
+
 TEST(Config, SaveRoundTrip) {
   Config c(kTestKeys);
   std::string err;

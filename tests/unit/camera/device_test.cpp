@@ -145,5 +145,24 @@ TEST(CamDevice, WrapperKeysBuildTheWrappersOrExplainWhyNot) {
   std::remove(path.c_str());
 }
 
+// A paced camera whose frame period is at least camera.timeout_ms would time out on every other
+// wait, a camera fault each time; and below 5e-14 frames/s its 1e6 / fps period cast was undefined.
+TEST(CamDevice, AFramePeriodLongerThanTheTimeoutIsAConfigurationError) {
+  drivers::FakeClock clock;
+  std::string err;
+  Config cfg;
+  EXPECT_FALSE(cfg.set_assignment("camera.fps=1e-20", "--set", err));
+  EXPECT_NE(err.find("0 or a number 0.001..240"), std::string::npos) << err;
+  for (const char* driver : {"pattern", "sim"}) {
+    cfg = board_config({std::string("camera.driver=") + driver, "camera.fps=0.5", "camera.timeout_ms=1000"});
+    EXPECT_FALSE(make_camera(cfg, clock, err)) << driver;
+    EXPECT_NE(err.find("--set: camera.fps 0.5 paces frames 2000 ms apart"), std::string::npos) << err;
+    cfg = board_config({std::string("camera.driver=") + driver, "camera.fps=0.5", "camera.timeout_ms=2001"});
+    EXPECT_TRUE(make_camera(cfg, clock, err)) << driver << ": " << err;
+    cfg = board_config({std::string("camera.driver=") + driver, "camera.fps=0", "camera.timeout_ms=10"});
+    EXPECT_TRUE(make_camera(cfg, clock, err)) << driver << ": " << err;
+  }
+}
+
 }  // namespace
 }  // namespace hc::app

@@ -373,4 +373,15 @@ TEST(SimScenarios, NonFiniteAndUnrepresentableNumbersAreErrors) {
   EXPECT_TRUE(hc::drivers::sim::parse_scenario("gain_steps = 4294967295:1\n", "s.ini", sc, err)) << err;
 }
 
+TEST(SimScenarios, FpsIsZeroOrAtLeastOneFramePerSecond) {
+  Scenario sc;
+  std::string err;
+  for (const char* text : {"fps = 0.5\n", "fps = 1e-20\n", "fps = -1\n", "fps = 241\n"}) {
+    EXPECT_FALSE(hc::drivers::sim::parse_scenario(text, "s.ini", sc, err)) << text;
+    EXPECT_NE(err.find("s.ini:1"), std::string::npos) << text << err;
+  }
+  for (const char* text : {"fps = 0\n", "fps = 1\n", "fps = 240\n"})
+    EXPECT_TRUE(hc::drivers::sim::parse_scenario(text, "s.ini", sc, err)) << text << err;
+}
+
 }  // namespace
