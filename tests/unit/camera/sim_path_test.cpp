@@ -120,12 +120,10 @@ TEST(CamSimPath, RectifiedDistortedSimulatorMatchesSimulatorGroundTruth) {
   auto truth = make_camera(plain, clock, err);
   ASSERT_TRUE(truth) << err;
   Config wrapped_cfg = sim_config({"sim.scenario=" + scen, "camera.distort_calib=" + path, "camera.calibration=" + path});
-  auto sim = make_camera(wrapped_cfg, clock, err);
-  ASSERT_TRUE(sim) << err;
-  auto cam = wrap_camera(std::move(sim), wrapped_cfg, clock, err);  // make_camera does not wrap sim (yet)
+  auto cam = make_camera(wrapped_cfg, clock, err);  // make_camera applies the camera.* wrappers
   ASSERT_TRUE(cam) << err;
   Config raw_cfg = sim_config({"sim.scenario=" + scen, "camera.distort_calib=" + path});
-  auto raw = wrap_camera(make_camera(raw_cfg, clock, err), raw_cfg, clock, err);
+  auto raw = make_camera(raw_cfg, clock, err);
   ASSERT_TRUE(raw) << err;
   ASSERT_EQ(truth->open(), hal::Status::ok);
   ASSERT_EQ(cam->open(), hal::Status::ok);
@@ -144,14 +142,15 @@ TEST(CamSimPath, RectifiedDistortedSimulatorMatchesSimulatorGroundTruth) {
     ASSERT_EQ(raw->grab(r.f, 100), hal::Status::ok);
   }
   // Pixel for pixel: what is left is the resampling error of two bilinear warps of a texture
-  // with detail at the pixel scale (measured: mean ~5 grey levels; the unrectified frames ~18).
+  // with detail at the pixel scale (measured: mean 3.2 grey levels; the unrectified frames 14.6; the
+  // camera wrapped twice by mistake, four warps: 4.3, smoothed 0.42, which the bounds below reject).
   double mean_l = 0, mean_r = 0, mean_raw = 0;
   int p99_l = 0, p99_r = 0, p99_raw = 0;
   diff_stats(a.l, b.l, w, h, mean_l, p99_l);
   diff_stats(a.r, b.r, w, h, mean_r, p99_r);
   diff_stats(a.l, r.l, w, h, mean_raw, p99_raw);
-  EXPECT_LT(mean_l, 7.0);
-  EXPECT_LT(mean_r, 7.0);
+  EXPECT_LT(mean_l, 4.5);
+  EXPECT_LT(mean_r, 4.5);
   EXPECT_GT(mean_raw, 2.5 * mean_l) << "the distorted frames must differ from the truth (else the test proves nothing)";
   // Geometry: after the same smoothing of both, a misalignment of a fraction of a pixel would
   // show on every edge; the rectified frames must match the truth closely, the raw ones must not.
@@ -160,8 +159,8 @@ TEST(CamSimPath, RectifiedDistortedSimulatorMatchesSimulatorGroundTruth) {
   diff_stats(smooth(a.l, w, h), smooth(b.l, w, h), w, h, sm_l, sp_l);
   diff_stats(smooth(a.r, w, h), smooth(b.r, w, h), w, h, sm_r, sp_r);
   diff_stats(smooth(a.l, w, h), smooth(r.l, w, h), w, h, sm_raw, sp_raw);
-  EXPECT_LT(sm_l, 0.75) << "p99 " << sp_l;
-  EXPECT_LT(sm_r, 0.75) << "p99 " << sp_r;
+  EXPECT_LT(sm_l, 0.35) << "p99 " << sp_l;
+  EXPECT_LT(sm_r, 0.35) << "p99 " << sp_r;
   EXPECT_GT(sm_raw, 4.0 * sm_l);
   std::printf("rectify(distort(sim)) vs sim, central 80%%: mean |diff| left %.2f right %.2f (p99 %d, %d), unrectified "
               "%.2f (p99 %d); smoothed: left %.2f right %.2f (p99 %d, %d), unrectified %.2f (p99 %d)\n",
@@ -211,7 +210,7 @@ TEST(CamSimPath, FaultsOverTheReplayDriver) {
                                    "camera.faults_repeat=true"},
                                   cfg, err))
       << err;
-  auto cam = wrap_camera(make_camera(cfg, clock, err), cfg, clock, err);
+  auto cam = make_camera(cfg, clock, err);
   ASSERT_TRUE(cam) << err;
   Appliance app;
   ASSERT_TRUE(app.init(cfg, err, std::move(cam), &clock)) << err;
