@@ -16,7 +16,7 @@ PAR=${FUZZ_JOBS:-1}
 BOARD=${FUZZ_BOARD:-host-sim}
 JOBS=$(nproc 2>/dev/null || echo 2)
 CCACHE=$(command -v ccache || true)  # as the CMake build does
-ALL_TARGETS=(console register_map modbus_rtu image_io config scenario replay decode)
+ALL_TARGETS=(console register_map modbus_rtu modbus_tcp image_io config scenario replay decode calibration)
 read -r -a TARGETS <<< "${FUZZ_TARGETS:-${ALL_TARGETS[*]}}"
 mkdir -p "$OUT"/{obj,bin,corpus,artifacts,logs,dict}
 
@@ -60,7 +60,8 @@ sources_of() {
   case "$1" in
     console | config) everything ;;
     register_map) echo app/io/register_map.cpp ;;
-    modbus_rtu) echo app/io/modbus_server.cpp app/io/register_map.cpp ;;
+    modbus_rtu | modbus_tcp) echo app/io/modbus_server.cpp app/io/register_map.cpp ;;
+    calibration) echo drivers/rectify/rectify.cpp ;;
     image_io) echo drivers/imageio/image_io.cpp ;;
     scenario) ls drivers/sim/*.cpp ;;
     replay | decode) echo drivers/decode/decode.cpp drivers/imageio/image_io.cpp; ls drivers/replay/*.cpp ;;
@@ -71,6 +72,8 @@ libs_of() {
     console | config) echo "${LIBS_ALL[@]}" ;;
     register_map | scenario) echo "" ;;
     modbus_rtu) echo -lmodbus -lutil -pthread ;;
+    modbus_tcp) echo -lmodbus -pthread ;;
+    calibration) echo -lopencv_core ;;
     image_io | replay | decode) echo -lpng16 ;;
   esac
 }
@@ -168,6 +171,65 @@ put("modbus_rtu", "coils", rtu(1, req(15, 0, 3, bytes([1, 5]))))
 put("modbus_rtu", "broadcast", rtu(0, req(5, 1, 0xFF00)))
 put("modbus_rtu", "other_unit", rtu(7, req(4, 0, 1)))
 put("modbus_rtu", "unknown_fc", rtu(1, bytes([0x2B, 0x0E, 0x01, 0x00])))
+# Modbus TCP: [flags: clients-1 (bits 0-2), half-close (3), reset (4), splits (5-7)][split lengths][payload].
+def mbap(pdu, tid=1, unit=1, length=None, proto=0):
+    return struct.pack(">HHHB", tid, proto, len(pdu) + 1 if length is None else length, unit) + pdu
+def tcp(payload, clients=1, splits=(), half=False, reset=False):
+    return bytes([(clients - 1) | (8 if half else 0) | (16 if reset else 0) | (len(splits) << 5)]) + bytes(splits) + payload
+put("modbus_tcp", "read_holding", tcp(mbap(req(3, 0, 4))))
+put("modbus_tcp", "read_input", tcp(mbap(req(4, 0, 31)) + mbap(req(4, 300, 125), tid=2)))
+put("modbus_tcp", "read_bits", tcp(mbap(req(1, 0, 3)) + mbap(req(2, 0, 16), tid=2)))
+put("modbus_tcp", "unlock_write", tcp(mbap(req(6, 0, 4321)) + mbap(req(6, 2, 1), tid=2) + mbap(req(6, 3, 1439), tid=3) +
+                                      mbap(req(5, 1, 0xFF00), tid=4) + mbap(req(6, 1, 1), tid=5)))
+put("modbus_tcp", "fc16_fc15", tcp(mbap(req(16, 0, 2, bytes([4]) + struct.pack(">HH", 4321, 1))) +
+                                   mbap(req(15, 0, 3, bytes([1, 5])), tid=2)))
+put("modbus_tcp", "split_bytewise", tcp(mbap(req(3, 0, 4)), splits=[0x81] * 7))
+put("modbus_tcp", "many_clients", tcp(b"".join(mbap(req(4, 0, 1), tid=t) for t in range(8)), clients=8, splits=[12] * 7))
+put("modbus_tcp", "half_close", tcp(mbap(req(4, 0, 11)), clients=2, splits=[12], half=True))
+put("modbus_tcp", "reset", tcp(mbap(req(4, 0, 11)) + mbap(req(16, 0, 2, bytes([4])))[:10], reset=True))
+put("modbus_tcp", "len_longer", tcp(mbap(req(3, 0, 4), length=200) + mbap(req(3, 0, 4), tid=2)))
+put("modbus_tcp", "len_shorter", tcp(mbap(req(16, 0, 8, bytes([16]) + bytes(16)), length=2) + mbap(req(3, 0, 1), tid=2)))
+put("modbus_tcp", "len_zero", tcp(mbap(req(3, 0, 4), length=0)))
+put("modbus_tcp", "len_max", tcp(mbap(req(3, 0, 4), length=0xFFFF)))
+put("modbus_tcp", "protocol_id", tcp(mbap(req(3, 0, 4), proto=0x1234)))
+put("modbus_tcp", "unknown_fc", tcp(mbap(bytes([0x2B, 0x0E, 0x01, 0x00])) + mbap(bytes([0x41]) + bytes(40), tid=2)))
+put("modbus_tcp", "fc16_short", tcp(mbap(req(16, 0, 100, bytes([200])) + bytes(10))))
+put("modbus_tcp", "fc23_long", tcp(mbap(bytes([0x17]) + struct.pack(">HHHHB", 0, 1, 0, 1, 255) + bytes(240))))
+put("modbus_tcp", "truncated", tcp(mbap(req(3, 0, 4))[:5], clients=3, splits=[3, 3]))
+# Calibration: [mode: extension (bits 0-1: yml yaml xml json), two files (bit 2)] then the file(s).
+K1 = [520.0, 0, 322, 0, 518, 236, 0, 0, 1]
+K2 = [515.0, 0, 317, 0, 514, 243, 0, 0, 1]
+D1 = [-0.2, 0.05, 0.001, -0.0008, 0, 0, 0, 0]
+D2 = [-0.18, 0.04, -0.0006, 0.0005, 0.002]
+R = [0.9998, -0.008, 0.0199, 0.0082, 0.9999, 0.012, -0.0198, -0.0122, 0.9997]
+T = [-119.0, 1.5, -2.0]
+def ymat(name, rows, cols, v, dt="d"):
+    return "%s: !!opencv-matrix\n   rows: %d\n   cols: %d\n   dt: %s\n   data: [ %s ]\n" % (
+        name, rows, cols, dt, ", ".join(repr(float(x)) for x in v))
+def xmat(name, rows, cols, v):
+    return '<%s type_id="opencv-matrix">\n  <rows>%d</rows>\n  <cols>%d</cols>\n  <dt>d</dt>\n  <data>%s</data></%s>\n' % (
+        name, rows, cols, " ".join(repr(float(x)) for x in v), name)
+def jmat(name, rows, cols, v):
+    return '"%s": { "type_id": "opencv-matrix", "rows": %d, "cols": %d, "dt": "d", "data": [ %s ] }' % (
+        name, rows, cols, ", ".join(repr(float(x)) for x in v))
+def cal(mode, text):
+    put("calibration", mode[0], bytes([mode[1]]) + text.encode())
+yml_all = ("%YAML:1.0\n---\nimage_size: [ 640, 480 ]\n" + ymat("K1", 3, 3, K1) + ymat("D1", 1, 8, D1) + ymat("K2", 3, 3, K2) +
+           ymat("D2", 1, 5, D2) + ymat("R", 3, 3, R) + ymat("T", 3, 1, T))
+cal(("yml", 0), yml_all)
+cal(("yml_size_keys", 1), yml_all.replace("image_size: [ 640, 480 ]", "image_width: 640\nimage_height: 480"))
+cal(("yml_float", 0), yml_all.replace("dt: d", "dt: f"))
+cal(("yml_nan", 0), yml_all.replace("520.0", ".nan").replace("-119.0", "-.Inf"))
+cal(("yml_huge", 0), yml_all.replace("rows: 3\n   cols: 3", "rows: 100000\n   cols: 100000", 1))
+cal(("yml_nested", 0), "%YAML:1.0\nK1: " + "[ " * 64 + "1" + " ]" * 64 + "\nD1: { a: { b: [ 1, 2, { c: d } ] } }\n")
+intr = "%YAML:1.0\n" + ymat("M1", 3, 3, K1) + ymat("D1", 1, 5, D1[:5]) + ymat("M2", 3, 3, K2) + ymat("D2", 1, 14, D2 + [0] * 9)
+extr = "%YAML:1.0\n" + ymat("R", 3, 3, R) + ymat("T", 3, 1, T) + ymat("R1", 3, 3, R) + ymat("P1", 3, 4, K1[:3] + [0] + K1[3:6] + [0] + K1[6:] + [0])
+put("calibration", "two_files", bytes([4]) + struct.pack("<H", len(intr)) + intr.encode() + extr.encode())
+xml = ('<?xml version="1.0"?>\n<opencv_storage>\n<image_size>640 480</image_size>\n' + xmat("K1", 3, 3, K1) + xmat("D1", 1, 8, D1) +
+       xmat("K2", 3, 3, K2) + xmat("D2", 1, 5, D2) + xmat("R", 3, 3, R) + xmat("T", 3, 1, T) + "</opencv_storage>\n")
+cal(("xml", 2), xml)
+cal(("json", 3), "{\n" + ",\n".join(['"image_size": [ 640, 480 ]', jmat("K1", 3, 3, K1), jmat("D1", 1, 8, D1), jmat("K2", 3, 3, K2),
+                                       jmat("D2", 1, 5, D2), jmat("R", 3, 3, R), jmat("T", 3, 1, T)]) + "\n}\n")
 # Images: [options][w][h] then the file.
 def png(w, h, color, depth, rows, extra=b"", interlace=0):
     def chunk(t, d):
@@ -221,6 +283,9 @@ grep -ohE 'key == "[a-z_]+"|field == "[a-z_]+"' drivers/sim/scenario.cpp | sed -
 printf '"%s"\n' line. zone. .from .to .in .rect left right RGGB , : nan inf 1e308 >>"$OUT/dict/scenario.dict"
 dict replay width height focal_px cx cy baseline_mm fps bayer RGGB P5 P6 255 65535 frame,id,line,direction \
   frame,zone,occupancy frame,id,x_mm,y_mm,z_mm,u,v,bbox_x,bbox_y,bbox_w,bbox_h '\x89PNG\x0d\x0a\x1a\x0a' IHDR IDAT IEND
+dict calibration '%YAML:1.0' '---' '!!opencv-matrix' '!!opencv-nd-matrix' rows cols sizes dt data type_id opencv-matrix \
+  K1 K2 M1 M2 D1 D2 R T image_size imageSize image_width image_height '<?xml version=\x221.0\x22?>' '<opencv_storage>' \
+  '</opencv_storage>' '.nan' '.inf' '1e308' '[:' '\x22' '{' '}' '[' ']' ': ' '<rows>' '<data>' '2147483647'
 dict image_io P5 P6 255 65535 '\x89PNG\x0d\x0a\x1a\x0a' IHDR IDAT IEND PLTE tRNS
 
 [ "$SECS" -gt 0 ] 2>/dev/null || { echo "fuzz: built ${TARGETS[*]} in $OUT/bin (FUZZ_SECONDS=0: not run)"; exit 0; }
@@ -232,6 +297,7 @@ run() {
   local t=$1 extra=()
   [ -f "$OUT/dict/$t.dict" ] && extra+=(-dict="$OUT/dict/$t.dict")
   [ "$t" = modbus_rtu ] && extra+=(-max_len=1024 -len_control=0)  # slow: long inputs from the start
+  [ "$t" = modbus_tcp ] && extra+=(-max_len=2048 -len_control=0)
   mkdir -p "$OUT/artifacts/$t" "$OUT/corpus/$t"
   "$OUT/bin/fuzz_$t" -max_total_time="$SECS" -timeout=5 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$OUT/artifacts/$t/" "${extra[@]}" "$OUT/corpus/$t" >"$OUT/logs/$t.log" 2>&1
