@@ -2,6 +2,7 @@
 #include "rectify/rectify.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
@@ -30,29 +31,71 @@ Mat3 exp_rotation(const Eigen::Vector3d& w) {
   return Eigen::AngleAxisd(n, w / n).toRotationMatrix();
 }
 
-bool read_matrix(const cv::FileNode& n, int rows, int cols, double* out) {
-  if (n.empty()) return false;
-  cv::Mat m;
-  n >> m;
-  if (m.empty() || static_cast<int>(m.total()) < rows * cols) return false;
-  m.convertTo(m, CV_64F);
-  m = m.reshape(1, 1);
-  for (int i = 0; i < rows * cols; ++i) out[i] = m.at<double>(0, i);
-  return true;
-}
+// What a calibration file may hold: a few kB of text (stereo_calib's are ~2 kB). FileStorage reads
+// the whole file and builds its node tree before anything can be checked, so a larger file (a
+// wrong path to a recording, say) is refused unread.
+constexpr long kMaxCalibrationBytes = 1 << 20;
+// The largest matrix a calibration has (D with 14 coefficients; K, R are 3x3).
+constexpr int kMaxMatrixElements = 64;
+constexpr int kMaxImageSide = 65535;  // hal::CameraInfo's width and height are 16-bit
 
-bool read_dist(const cv::FileNode& n, std::array<double, 8>& out) {
-  if (n.empty()) return false;
+// Reads the matrix `key` (an opencv-matrix node) into out[0 .. rows*cols) (at least that many
+// elements; with exact = true exactly 4, 5, 8 or more with zeros past the 8th, for a distortion
+// vector: then `out` has 8 entries, the unused ones 0). nullptr when the node is absent or
+// malformed, else the reason it is unusable.
+//
+// The declared size is checked before cv::read() sees the node: OpenCV allocates rows x cols
+// before it compares that with the number of values given, so "rows: 100000, cols: 100000"
+// asked for 80 GB (found by tests/fuzz/fuzz_calibration.cpp).
+enum class Got { absent, ok, bad };
+Got read_matrix(const cv::FileNode& n, int rows, int cols, bool dist, double* out, std::string& why) {
+  if (n.empty()) return Got::absent;
+  why = "is not a matrix";
+  if (!n.isMap() || !n["sizes"].empty()) return Got::bad;
+  const cv::FileNode r = n["rows"], c = n["cols"];
+  if (!r.isInt() || !c.isInt()) return Got::bad;
+  const int nr = static_cast<int>(r), nc = static_cast<int>(c);
+  if (nr < 1 || nc < 1 || nr > kMaxMatrixElements || nc > kMaxMatrixElements || nr * nc > kMaxMatrixElements) {
+    why = "declares " + std::to_string(nr) + "x" + std::to_string(nc) + " elements (at most " +
+          std::to_string(kMaxMatrixElements) + ")";
+    return Got::bad;
+  }
   cv::Mat m;
   n >> m;
-  if (m.empty()) return false;
+  if (m.empty()) return Got::bad;
   m.convertTo(m, CV_64F);
   m = m.reshape(1, 1);
   const int k = static_cast<int>(m.total());
-  if (k != 4 && k != 5 && k != 8 && !(k > 8 && cv::countNonZero(m.colRange(8, k)) == 0)) return false;
-  out.fill(0);
-  for (int i = 0; i < k && i < 8; ++i) out[static_cast<std::size_t>(i)] = m.at<double>(0, i);
-  return true;
+  if (dist) {
+    if (k != 4 && k != 5 && k != 8 && !(k > 8 && cv::countNonZero(m.colRange(8, k)) == 0)) {
+      why = "has " + std::to_string(k) + " coefficients (4, 5 or 8)";
+      return Got::bad;
+    }
+  } else if (k < rows * cols) {
+    why = "is not " + std::to_string(rows) + "x" + std::to_string(cols);
+    return Got::bad;
+  }
+  const int used = dist ? (k < 8 ? k : 8) : rows * cols;
+  for (int i = 0; i < used; ++i) {
+    if (!std::isfinite(m.at<double>(0, i))) {
+      why = "has a number that is not finite";  // .nan / .inf: the rectification would be all NaN
+      return Got::bad;
+    }
+  }
+  if (dist) std::fill(out, out + 8, 0.0);
+  for (int i = 0; i < used; ++i) out[i] = m.at<double>(0, i);
+  return Got::ok;
+}
+
+// The "FILE(LINE): what" of a FileStorage parse error, or "". OpenCV 4.6's
+// FileStorage::Impl::parseError hands cv::error() the message as the function name and the
+// function name as the message, so it is in e.func there; either is taken.
+std::string parse_error_at(const cv::Exception& e) {
+  if (e.code != cv::Error::StsParseError) return "";
+  for (const std::string* s : {&e.func, &e.err}) {
+    if (s->find("): ") != std::string::npos) return *s;
+  }
+  return "";
 }
 
 cv::FileNode first_of(const cv::FileStorage& fs, const char* a, const char* b) {
@@ -72,10 +115,17 @@ bool read_calibration(const std::string& paths, StereoCalibration& out, std::str
     const std::string path = paths.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     start = comma == std::string::npos ? paths.size() + 1 : comma + 1;
     if (path.empty()) continue;
-    if (std::FILE* probe = std::fopen(path.c_str(), "rb")) {
-      std::fclose(probe);
-    } else {
+    std::FILE* probe = std::fopen(path.c_str(), "rb");
+    if (!probe) {
       err = path + ": cannot open calibration file";
+      return false;
+    }
+    const bool sized = std::fseek(probe, 0, SEEK_END) == 0;
+    const long bytes = sized ? std::ftell(probe) : -1;
+    std::fclose(probe);
+    if (bytes > kMaxCalibrationBytes) {
+      err = path + ": " + std::to_string(bytes) + " bytes, too large for a calibration file (at most " +
+            std::to_string(kMaxCalibrationBytes) + ")";
       return false;
     }
     try {
@@ -84,22 +134,66 @@ bool read_calibration(const std::string& paths, StereoCalibration& out, std::str
         err = path + ": cannot open calibration file";
         return false;
       }
-      k1 = read_matrix(first_of(fs, "K1", "M1"), 3, 3, c.K1.data()) || k1;
-      k2 = read_matrix(first_of(fs, "K2", "M2"), 3, 3, c.K2.data()) || k2;
-      d1 = read_dist(fs["D1"], c.D1) || d1;
-      d2 = read_dist(fs["D2"], c.D2) || d2;
-      r = read_matrix(fs["R"], 3, 3, c.R.data()) || r;
-      t = read_matrix(fs["T"], 3, 1, c.T.data()) || t;
+      struct Want {
+        const char* key;
+        const char* alt;
+        int rows, cols;
+        bool dist;
+        double* out;
+        bool* got;
+      };
+      const Want want[] = {{"K1", "M1", 3, 3, false, c.K1.data(), &k1}, {"K2", "M2", 3, 3, false, c.K2.data(), &k2},
+                           {"D1", nullptr, 1, 8, true, c.D1.data(), &d1}, {"D2", nullptr, 1, 8, true, c.D2.data(), &d2},
+                           {"R", nullptr, 3, 3, false, c.R.data(), &r},   {"T", nullptr, 3, 1, false, c.T.data(), &t}};
+      for (const Want& w : want) {
+        std::string why;
+        const cv::FileNode n = first_of(fs, w.key, w.alt);
+        const Got g = read_matrix(n, w.rows, w.cols, w.dist, w.out, why);
+        if (g == Got::bad) {
+          err = path + ": " + (fs[w.key].empty() ? w.alt : w.key) + " " + why;
+          return false;
+        }
+        if (g == Got::ok) *w.got = true;
+      }
       cv::FileNode sz = first_of(fs, "image_size", "imageSize");
-      if (!sz.empty() && sz.isSeq() && sz.size() == 2) {
-        c.width = static_cast<int>(sz[0]);
-        c.height = static_cast<int>(sz[1]);
-      } else if (!fs["image_width"].empty() && !fs["image_height"].empty()) {
-        c.width = static_cast<int>(fs["image_width"]);
-        c.height = static_cast<int>(fs["image_height"]);
+      cv::FileNode wn, hn;
+      if (!sz.empty()) {
+        if (sz.isSeq() && sz.size() == 2) {
+          wn = sz[0];
+          hn = sz[1];
+        }
+      } else if (!fs["image_width"].empty() || !fs["image_height"].empty()) {
+        wn = fs["image_width"];
+        hn = fs["image_height"];
+      }
+      if (!sz.empty() || !wn.empty() || !hn.empty()) {
+        // FileNode's int conversion gives INT_MAX for a string and rounds a real: only integers count.
+        const bool ints = wn.isInt() && hn.isInt();
+        const int w = ints ? static_cast<int>(wn) : 0, h = ints ? static_cast<int>(hn) : 0;
+        const bool unstated = ints && w == 0 && h == 0;  // what write_calibration writes for "no size"
+        if (!unstated && (!ints || w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide)) {
+          err = path + ": the image size is not [width, height] in pixels (1.." + std::to_string(kMaxImageSide) +
+                ", or 0 0 for none)";
+          return false;
+        }
+        c.width = w;
+        c.height = h;
       }
     } catch (const cv::Exception& e) {
-      err = path + ": not a readable OpenCV calibration file (" + e.msg + ")";
+      // One line, located: "FILE(LINE): what" for a parse error, else "FILE: ... (what)". e.msg
+      // would add OpenCV's own source position and a newline.
+      const std::string located = parse_error_at(e);
+      if (located.rfind(path + "(", 0) == 0) {
+        err = located + " (not a readable OpenCV calibration file)";
+      } else {
+        err = path + ": not a readable OpenCV calibration file (" + e.err + ")";
+      }
+      return false;
+    } catch (const std::exception& e) {
+      // OpenCV's own failures that are not cv::Exception: its 4.6 YAML parser throws
+      // std::length_error on an empty key (":") inside a nested map, past another key (found by
+      // tests/fuzz/fuzz_calibration.cpp); std::bad_alloc likewise.
+      err = path + ": not a readable OpenCV calibration file (the parser failed: " + e.what() + ")";
       return false;
     }
   }

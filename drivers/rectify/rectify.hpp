@@ -20,7 +20,10 @@ struct StereoCalibration {
 
 // Reads one file, or several separated by ',' (stereo_calib writes intrinsics.yml and
 // extrinsics.yml), with cv::FileStorage (YAML/XML/JSON). Keys: K1|M1, D1, K2|M2, D2, R, T and
-// optionally image_size|imageSize ([w, h]) or image_width + image_height. false with err.
+// optionally image_size|imageSize ([w, h]) or image_width + image_height. false with err (naming
+// the file, and the line for a parse error) for anything unusable: a file over 1 MiB, a matrix
+// declaring more than 64 elements, a number that is not finite, an image size that is not whole
+// pixels in 1..65535 ([0, 0] = not stated).
 bool read_calibration(const std::string& paths, StereoCalibration& out, std::string& err);
 bool write_calibration(const std::string& path, const StereoCalibration& c, std::string& err);
 

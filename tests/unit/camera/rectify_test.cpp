@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <string>
 #include <unistd.h>
 #include <vector>
 
@@ -208,6 +209,110 @@ TEST(CamRectify, MalformedOrMissingFileIsAnError) {
   EXPECT_FALSE(read_calibration(p, s, err));
   EXPECT_FALSE(err.empty());
   std::remove(p.c_str());
+}
+
+// A calibration file in stereo_calib's YAML with K1 replaced by `k1` (the text after "K1:") and
+// `extra` appended.
+std::string calib_yaml(const std::string& k1, const std::string& extra = "") {
+  auto mat = [](const char* name, int rows, int cols, const char* data) {
+    return std::string(name) + ": !!opencv-matrix\n   rows: " + std::to_string(rows) + "\n   cols: " +
+           std::to_string(cols) + "\n   dt: d\n   data: [ " + data + " ]\n";
+  };
+  return "%YAML:1.0\nK1:" + k1 + mat("D1", 1, 5, "-0.2, 0.05, 0.001, -0.0008, 0.") +
+         mat("K2", 3, 3, "515., 0., 317., 0., 514., 243., 0., 0., 1.") + mat("D2", 1, 5, "-0.18, 0.04, 0., 0., 0.") +
+         mat("R", 3, 3, "1., 0., 0., 0., 1., 0., 0., 0., 1.") + mat("T", 3, 1, "-120., 0., 0.") + extra;
+}
+const char* const kGoodK1 = " !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 520., 0., 322., 0., 518., 236., 0., 0., 1. ]\n";
+
+bool read_text(const std::string& text, const char* name, StereoCalibration& s, std::string& err) {
+  const std::string p = temp_path(name);
+  {
+    std::ofstream f(p);
+    f << text;
+  }
+  const bool ok = read_calibration(p, s, err);
+  std::remove(p.c_str());
+  return ok;
+}
+
+TEST(CamRectify, CalibrationMatrixDeclaringAHugeSizeIsAnErrorNotAnAllocation) {
+  StereoCalibration s;
+  std::string err;
+  ASSERT_TRUE(read_text(calib_yaml(kGoodK1), "good.yml", s, err)) << err;
+  // OpenCV allocated rows x cols (80 GB here) before comparing it with the data given (found by
+  // tests/fuzz/fuzz_calibration.cpp: out-of-memory under libFuzzer's malloc limit).
+  EXPECT_FALSE(read_text(calib_yaml(" !!opencv-matrix\n   rows: 100000\n   cols: 100000\n   dt: d\n   data: [ 1. ]\n"),
+                         "huge.yml", s, err));
+  EXPECT_NE(err.find("K1 declares 100000x100000"), std::string::npos) << err;
+  EXPECT_FALSE(read_text(calib_yaml(" !!opencv-nd-matrix\n   sizes: [ 3, 3, 100000 ]\n   dt: d\n   data: [ 1. ]\n"),
+                         "nd.yml", s, err));
+  EXPECT_NE(err.find("K1 is not a matrix"), std::string::npos) << err;
+}
+
+TEST(CamRectify, CalibrationWithNonFiniteNumbersIsAnError) {
+  StereoCalibration s;
+  std::string err;
+  // A NaN focal length passed every later check (NaN <= 0 is false) and rectified to black images.
+  EXPECT_FALSE(read_text(calib_yaml(" !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ .nan, 0., 322., 0., 518., 236., 0., 0., 1. ]\n"),
+                         "nan.yml", s, err));
+  EXPECT_NE(err.find("K1 has a number that is not finite"), std::string::npos) << err;
+  std::string text = calib_yaml(kGoodK1);
+  text.replace(text.find("-120."), 5, "-.Inf");
+  EXPECT_FALSE(read_text(text, "inf.yml", s, err));
+  EXPECT_NE(err.find("T has a number that is not finite"), std::string::npos) << err;
+}
+
+TEST(CamRectify, CalibrationImageSizeMustBeWholePixels) {
+  StereoCalibration s;
+  std::string err;
+  ASSERT_TRUE(read_text(calib_yaml(kGoodK1, "image_size: [ 640, 480 ]\n"), "size.yml", s, err)) << err;
+  EXPECT_EQ(s.width, 640);
+  EXPECT_EQ(s.height, 480);
+  ASSERT_TRUE(read_text(calib_yaml(kGoodK1, "image_size: [ 0, 0 ]\n"), "nosize.yml", s, err)) << err;  // write_calibration's "none"
+  EXPECT_EQ(s.width, 0);
+  // FileNode's int conversion made a word INT_MAX and let negative sizes through.
+  for (const char* bad : {"image_width: abc\nimage_height: 480\n", "image_size: [ -640, 480 ]\n", "image_size: [ 640.5, 480 ]\n",
+                          "image_size: [ 70000, 480 ]\n", "image_width: 640\n"}) {
+    EXPECT_FALSE(read_text(calib_yaml(kGoodK1, bad), "badsize.yml", s, err)) << bad;
+    EXPECT_NE(err.find("image size"), std::string::npos) << bad << ": " << err;
+  }
+}
+
+TEST(CamRectify, OversizedCalibrationFileIsRefusedUnread) {
+  StereoCalibration s;
+  std::string err;
+  std::string text = calib_yaml(kGoodK1);
+  text += std::string(2 << 20, '#') + "\n";  // a valid file padded past 1 MiB with a comment
+  EXPECT_FALSE(read_text(text, "big.yml", s, err));
+  EXPECT_NE(err.find("too large for a calibration file"), std::string::npos) << err;
+}
+
+TEST(CamRectify, CalibrationParseErrorIsOneLineWithFileAndLine) {
+  StereoCalibration s;
+  std::string err;
+  const std::string p = temp_path("parse.yml");
+  {
+    std::ofstream f(p);
+    f << "%YAML:1.0\nK1: [ 1, 2 3 ]\n";
+  }
+  EXPECT_FALSE(read_calibration(p, s, err));
+  std::remove(p.c_str());
+  // OpenCV 4.6 puts "FILE(LINE): what" in the exception's function name; e.msg added its own
+  // source path and a newline.
+  EXPECT_EQ(err.rfind(p + "(2): ", 0), 0u) << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+}
+
+TEST(CamRectify, CalibrationThatBreaksOpenCvsParserIsAnErrorNotAnException) {
+  StereoCalibration s;
+  std::string err;
+  bool ok = true;
+  // OpenCV 4.6's YAML parser throws std::length_error (not a cv::Exception) for an empty key in a
+  // nested map after another key; it escaped read_calibration and ended the appliance in
+  // std::terminate (found by tests/fuzz/fuzz_calibration.cpp).
+  EXPECT_NO_THROW(ok = read_text(calib_yaml(kGoodK1, "R2:\n   rows: 3\n   :dt d\n"), "emptykey.yml", s, err));
+  EXPECT_FALSE(ok);
+  EXPECT_NE(err.find("not a readable OpenCV calibration file"), std::string::npos) << err;
 }
 
 // A smooth, textured rectified scene for the image-level round trip.
