@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 
 namespace hc::app::io {
 namespace {
@@ -17,7 +18,12 @@ namespace {
 constexpr int kClientCap = 64;           // matches the schema's modbus.tcp.max_clients maximum
 constexpr int kSelectSliceMs = 200;      // how quickly a thread notices stop()
 constexpr int kMbapBytes = 7;            // transaction id, protocol id, length, unit id
-constexpr std::uint32_t kByteTimeoutUs = 200000;  // a frame that stalls mid-way is dropped after this
+constexpr std::uint32_t kByteTimeoutUs = 200000;  // RTU: a frame that stalls mid-way is dropped after this
+// TCP: a request must arrive whole within this from its first byte, and the bytes its MBAP length
+// announces beyond it likewise; a reply that the client does not take within kSendTimeoutMs drops
+// the client. One thread serves every client, so these bound how long one client can hold the others.
+constexpr std::uint32_t kFrameTimeoutUs = 200000;
+constexpr int kSendTimeoutMs = 100;
 
 modbus_t* as_ctx(void* p) { return static_cast<modbus_t*>(p); }
 
@@ -26,9 +32,9 @@ bool send_all(int fd, const std::uint8_t* p, int n) {
     const ssize_t w = ::send(fd, p, static_cast<std::size_t>(n), MSG_NOSIGNAL);
     if (w < 0) {
       if (errno == EINTR) continue;
-      if (errno == EAGAIN) {
+      if (errno == EAGAIN) {  // the client does not read its replies: give up after kSendTimeoutMs
         pollfd pf{fd, POLLOUT, 0};
-        if (::poll(&pf, 1, 100) <= 0) return false;
+        if (::poll(&pf, 1, kSendTimeoutMs) <= 0) return false;
         continue;
       }
       return false;
@@ -40,12 +46,21 @@ bool send_all(int fd, const std::uint8_t* p, int n) {
 }
 
 // Reads and discards `n` bytes the client announced in its MBAP length but libmodbus did not
-// consume (a function code it does not know). False if they do not arrive promptly.
+// consume (a function code it does not know). False if they have not all arrived within
+// kFrameTimeoutUs (a deadline for all of them: with one per byte, a client trickling the bytes
+// held every other client for up to 25 s).
 bool drain(int fd, int n) {
   std::uint8_t sink[64];
+  timespec t0{};
+  ::clock_gettime(CLOCK_MONOTONIC, &t0);
   while (n > 0) {
+    timespec t{};
+    ::clock_gettime(CLOCK_MONOTONIC, &t);
+    const long waited_ms = (t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000;
+    const long left_ms = static_cast<long>(kFrameTimeoutUs / 1000) - waited_ms;
+    if (left_ms <= 0) return false;
     pollfd pf{fd, POLLIN, 0};
-    if (::poll(&pf, 1, 100) <= 0) return false;
+    if (::poll(&pf, 1, static_cast<int>(left_ms)) <= 0) return false;
     const ssize_t r = ::recv(fd, sink, static_cast<std::size_t>(n < 64 ? n : 64), 0);
     if (r <= 0) return false;
     n -= static_cast<int>(r);
@@ -63,7 +78,11 @@ bool ModbusServer::start_tcp(const TcpServerConfig& cfg, std::string& err) {
     err = "modbus tcp: cannot create a context for " + cfg.bind + ":" + std::to_string(cfg.port);
     return false;
   }
-  modbus_set_byte_timeout(ctx, 0, kByteTimeoutUs);
+  // No byte timeout: the indication timeout then bounds the whole request (select() counts down
+  // the one timeval libmodbus passes it for every read of a frame). With a 200 ms byte timeout
+  // a client sending one byte every 150 ms held every other client for the whole frame.
+  modbus_set_byte_timeout(ctx, 0, 0);
+  modbus_set_indication_timeout(ctx, 0, kFrameTimeoutUs);
   listen_fd_ = modbus_tcp_listen(ctx, tcp_cfg_.max_clients + 1);
   if (listen_fd_ < 0) {
     err = "modbus tcp: cannot listen on " + cfg.bind + ":" + std::to_string(cfg.port) + ": " +
@@ -156,7 +175,9 @@ void ModbusServer::tcp_loop() {
     const std::uint64_t now = src_.now_us();
     if (r < 0 && errno != EINTR) break;
     if (r > 0 && FD_ISSET(listen_fd_, &rd)) {
-      const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+      // Non-blocking: send_all() gives up on a client that does not read its replies (a blocking
+      // send() waited for it for ever, and no other client was served meanwhile).
+      const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
       if (fd >= 0) {
         Client* slot = nullptr;
         if (stats_.clients.load() < tcp_cfg_.max_clients) {
