@@ -96,6 +96,13 @@ Server& server() {
       cfg.idle_timeout_s = 60;
       if (n->server->start_tcp(cfg, err)) {
         n->port = cfg.port;
+        if (std::getenv("HC_FUZZ_STATS")) {  // what the inputs made the server do, printed at exit
+          std::atexit([] {
+            const ModbusStats& st = server().server->stats();
+            std::fprintf(stderr, "fuzz_modbus_tcp: served %u, refused %u, bad frames %u, idle closed %u\n",
+                         st.served.load(), st.refused.load(), st.bad_frames.load(), st.idle_closed.load());
+          });
+        }
         return n;
       }
     }
