@@ -1,8 +1,13 @@
 // drivers/rectify/rectify.cpp — calibration I/O (cv::FileStorage), Bouguet rectification, fixed-point remap.
 #include "rectify/rectify.hpp"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
@@ -98,6 +103,37 @@ std::string parse_error_at(const cv::Exception& e) {
   return "";
 }
 
+// OpenCV 4.6's YAML parser loops for ever on some malformed files (the smallest found:
+// "%YAML:1.0\n s:3\n5, -\n", by tests/fuzz/fuzz_calibration.cpp), and a parse cannot be
+// interrupted. So a child process parses the file first; if it has not finished within
+// kParseTimeoutMs it is killed and the file refused, else the parse is repeated here (a few ms
+// for a calibration). False with err when the parser hung.
+constexpr int kParseTimeoutMs = 2000;
+bool parser_finishes(const std::string& path, std::string& err) {
+  const pid_t pid = ::fork();
+  if (pid < 0) return true;  // no process to spare: parse unguarded, as before
+  if (pid == 0) {
+    try {
+      cv::FileStorage fs(path, cv::FileStorage::READ);
+    } catch (...) {
+    }
+    ::_exit(0);
+  }
+  for (int waited_ms = 0;; waited_ms += 2) {
+    int status = 0;
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid || (r < 0 && errno != EINTR)) return true;  // finished (or reaped by someone else)
+    if (waited_ms >= kParseTimeoutMs) break;
+    ::usleep(2000);
+  }
+  ::kill(pid, SIGKILL);
+  while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+  }
+  err = path + ": not a readable OpenCV calibration file (OpenCV's parser did not finish within " +
+        std::to_string(kParseTimeoutMs / 1000) + " s)";
+  return false;
+}
+
 cv::FileNode first_of(const cv::FileStorage& fs, const char* a, const char* b) {
   cv::FileNode n = fs[a];
   if (n.empty() && b) n = fs[b];
@@ -128,6 +164,7 @@ bool read_calibration(const std::string& paths, StereoCalibration& out, std::str
             std::to_string(kMaxCalibrationBytes) + ")";
       return false;
     }
+    if (!parser_finishes(path, err)) return false;
     try {
       cv::FileStorage fs(path, cv::FileStorage::READ);
       if (!fs.isOpened()) {

@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <string>
 #include <unistd.h>
@@ -313,6 +315,31 @@ TEST(CamRectify, CalibrationThatBreaksOpenCvsParserIsAnErrorNotAnException) {
   EXPECT_NO_THROW(ok = read_text(calib_yaml(kGoodK1, "R2:\n   rows: 3\n   :dt d\n"), "emptykey.yml", s, err));
   EXPECT_FALSE(ok);
   EXPECT_NE(err.find("not a readable OpenCV calibration file"), std::string::npos) << err;
+}
+
+TEST(CamRectify, CalibrationThatHangsOpenCvsParserIsAnErrorNotAHang) {
+  // OpenCV 4.6's YAML parser never returns on this file (found by tests/fuzz/fuzz_calibration.cpp);
+  // the appliance hung at start-up on it. read_calibration must give up within its 2 s.
+  const std::string p = temp_path("hang.yml");
+  {
+    std::ofstream f(p);
+    f << "%YAML:1.0\n s:3\n5, -\n";
+  }
+  auto done = std::async(std::launch::async, [p] {
+    StereoCalibration s;
+    std::string err;
+    const bool ok = read_calibration(p, s, err);
+    return std::make_pair(ok, err);
+  });
+  if (done.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+    std::remove(p.c_str());
+    std::fprintf(stderr, "FAILED: read_calibration did not return within 10 s\n");
+    std::_Exit(1);  // the parse cannot be stopped, and the future would wait for it for ever
+  }
+  const auto [ok, err] = done.get();
+  std::remove(p.c_str());
+  EXPECT_FALSE(ok);
+  EXPECT_NE(err.find("did not finish"), std::string::npos) << err;
 }
 
 // A smooth, textured rectified scene for the image-level round trip.
