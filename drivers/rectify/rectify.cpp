@@ -103,16 +103,19 @@ std::string parse_error_at(const cv::Exception& e) {
   return "";
 }
 
-// OpenCV 4.6's YAML parser loops for ever on some malformed files (the smallest found:
-// "%YAML:1.0\n s:3\n5, -\n", by tests/fuzz/fuzz_calibration.cpp), and a parse cannot be
-// interrupted. So a child process parses the file first; if it has not finished within
-// kParseTimeoutMs it is killed and the file refused, else the parse is repeated here (a few ms
-// for a calibration). False with err when the parser hung.
+// OpenCV 4.6's parsers loop for ever on some malformed files (YAML "%YAML:1.0\n s:3\n5, -\n")
+// and read through a null pointer on others (XML ending inside an attribute, as in
+// "<?xml n=\"\"?><opencv_storage><e><K d="); both found by tests/fuzz/fuzz_calibration.cpp. A
+// parse can be neither interrupted nor survived, so a child process parses the file first (with
+// the default action for crash signals: it just dies): killed if it has not finished within
+// kParseTimeoutMs, and the file refused unless it exited normally; else the parse is repeated
+// here (a few ms for a calibration). False with err when the file was refused.
 constexpr int kParseTimeoutMs = 2000;
 bool parser_finishes(const std::string& path, std::string& err) {
   const pid_t pid = ::fork();
   if (pid < 0) return true;  // no process to spare: parse unguarded, as before
   if (pid == 0) {
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::signal(sig, SIG_DFL);
     try {
       cv::FileStorage fs(path, cv::FileStorage::READ);
     } catch (...) {
@@ -122,7 +125,13 @@ bool parser_finishes(const std::string& path, std::string& err) {
   for (int waited_ms = 0;; waited_ms += 2) {
     int status = 0;
     const pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid || (r < 0 && errno != EINTR)) return true;  // finished (or reaped by someone else)
+    if (r == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0) return true;
+    if (r == pid) {
+      err = path + ": not a readable OpenCV calibration file (OpenCV's parser crashed on it" +
+            (WIFSIGNALED(status) ? ", signal " + std::to_string(WTERMSIG(status)) : std::string()) + ")";
+      return false;
+    }
+    if (r < 0 && errno != EINTR) return true;  // reaped elsewhere (SIGCHLD ignored): nothing known
     if (waited_ms >= kParseTimeoutMs) break;
     ::usleep(2000);
   }

@@ -342,6 +342,15 @@ TEST(CamRectify, CalibrationThatHangsOpenCvsParserIsAnErrorNotAHang) {
   EXPECT_NE(err.find("did not finish"), std::string::npos) << err;
 }
 
+TEST(CamRectify, CalibrationThatCrashesOpenCvsParserIsAnErrorNotACrash) {
+  // OpenCV 4.6's XML parser reads through a null pointer when the file ends inside an attribute
+  // (found by tests/fuzz/fuzz_calibration.cpp): the appliance died at start-up on it.
+  StereoCalibration s;
+  std::string err;
+  EXPECT_FALSE(read_text("<?xml n=\"\"?><opencv_storage><e><K d=", "segv.xml", s, err));
+  EXPECT_NE(err.find("parser crashed"), std::string::npos) << err;
+}
+
 // A smooth, textured rectified scene for the image-level round trip.
 std::vector<std::uint8_t> scene(int w, int h, int seed) {
   std::vector<std::uint8_t> img(static_cast<std::size_t>(w) * h * 3);
