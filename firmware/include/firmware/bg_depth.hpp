@@ -15,8 +15,13 @@ namespace hc::fw {
 // light) and mismatches "behind the wall" both go, and shadows no longer join people in labeling.
 struct BgDepthParams {
   bool enabled = true;
-  int margin_q4 = 1;     // keep a pixel only when d > d_background + margin (1/16 px) ...
-  int margin_pct = 0;    // ... and the margin is at least this share of d_background (0 = none)
+  // Keep a pixel only when d > d_background + max(margin_q4, d_background * margin_pct / 100), in
+  // 1/16 px. The margin grows with the background's disparity: the matcher's error on the background
+  // (about 0.15 px, pixel-locked) matters little near the camera, but far away a person stands only
+  // 0.2-0.4 px in front of the floor behind them, and a constant 1/16 px dropped most of them
+  // (docs/accuracy.md, session 8).
+  int margin_q4 = 0;
+  int margin_pct = 2;    // 0..100 (clamped)
   // Only where the background is nearer than a range: far away a person stands too little in front
   // of the surface behind to tell apart (at 16-20 m the test dropped most of a person). Set by the
   // pipeline from max_range_mm and the camera geometry; pixels whose background disparity is below

@@ -82,6 +82,8 @@ TEST(BgDepth, DropsWhatLiesOnOrBehindTheBackgroundKeepsWhatStandsInFront) {
   d[5 * kW + 13] = 30;   // "behind the floor": a mismatch
   d[5 * kW + 70] = 40;   // no background disparity there: kept
   BgDepthParams p;
+  p.margin_q4 = 1;  // a constant 1/16 px margin, no relative one
+  p.margin_pct = 0;
   EXPECT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p), 3u);
   EXPECT_EQ(d[5 * kW + 10], 0);
   EXPECT_EQ(d[5 * kW + 11], 0);
@@ -90,7 +92,7 @@ TEST(BgDepth, DropsWhatLiesOnOrBehindTheBackgroundKeepsWhatStandsInFront) {
   EXPECT_EQ(d[5 * kW + 70], 40);
   // A range limit: backgrounds farther than it (disparity below min_background_q4) are not judged.
   d[5 * kW + 10] = 48;
-  BgDepthParams near_only;
+  BgDepthParams near_only = p;
   near_only.min_background_q4 = 64;  // the floor at 3 px is beyond the range
   EXPECT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, near_only), 0u);
   EXPECT_EQ(d[5 * kW + 10], 48);
@@ -99,6 +101,54 @@ TEST(BgDepth, DropsWhatLiesOnOrBehindTheBackgroundKeepsWhatStandsInFront) {
   p.margin_pct = 20;
   drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p);
   EXPECT_EQ(d[5 * kW + 12], 0);
+}
+
+// The default margin is 2 % of the background's disparity (none below 50/16 px): a far person only
+// a little in front of the far floor keeps their pixels; near the camera a shadow's disparity noise
+// of a few 1/16 px is still dropped.
+TEST(BgDepth, DefaultMarginGrowsWithTheBackgroundsDisparity) {
+  std::vector<std::uint16_t> bg(kW * kH, 40), d(kW * kH, 0);  // far floor at 2.5 px on the left
+  for (int y = 0; y < kH; ++y)
+    for (int x = 64; x < kW; ++x) bg[y * kW + x] = 160;  // near floor at 10 px on the right
+  d[3 * kW + 10] = 41;  // 1/16 px in front of the far floor: kept
+  d[3 * kW + 11] = 40;  // on it: dropped
+  d[3 * kW + 70] = 163; // 3/16 px in front of the near floor, within 2 % of 10 px: dropped
+  d[3 * kW + 71] = 164; // 4/16 px in front: kept
+  const BgDepthParams p;
+  EXPECT_EQ(p.margin_q4, 0);
+  EXPECT_EQ(p.margin_pct, 2);
+  EXPECT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p), 2u);
+  EXPECT_EQ(d[3 * kW + 10], 41);
+  EXPECT_EQ(d[3 * kW + 11], 0);
+  EXPECT_EQ(d[3 * kW + 70], 0);
+  EXPECT_EQ(d[3 * kW + 71], 164);
+}
+
+// The row kernel against the rule written plainly, on random images and parameters.
+TEST(BgDepth, RowKernelMatchesThePlainRule) {
+  std::uint32_t seed = 12345;
+  const auto rnd = [&]() { return seed = seed * 1664525u + 1013904223u, seed >> 8; };
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::uint16_t> bg(kW * kH), d(kW * kH), want;
+    for (auto& v : bg) v = static_cast<std::uint16_t>(rnd() % 5 == 0 ? 0 : rnd() % (trial < 100 ? 400 : 65536));
+    for (auto& v : d) v = static_cast<std::uint16_t>(rnd() % 3 == 0 ? 0 : rnd() % (trial < 100 ? 400 : 65536));
+    BgDepthParams p;
+    p.margin_q4 = static_cast<int>(rnd() % 8);
+    p.margin_pct = static_cast<int>(rnd() % 101);
+    p.min_background_q4 = rnd() % 2 ? 0 : static_cast<int>(rnd() % 100);
+    want = d;
+    std::uint32_t want_dropped = 0;
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      if (want[i] == 0 || bg[i] == 0 || bg[i] < p.min_background_q4) continue;
+      const std::int64_t margin = std::max<std::int64_t>(p.margin_q4, std::int64_t{bg[i]} * p.margin_pct / 100);
+      if (want[i] <= bg[i] + margin) {
+        want[i] = 0;
+        ++want_dropped;
+      }
+    }
+    ASSERT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p), want_dropped) << trial;
+    ASSERT_EQ(d, want) << trial;
+  }
 }
 
 }  // namespace
