@@ -150,12 +150,29 @@ void Scene::draw_person(View& v, int slot, hal::ImageBuffer& out, bool is_left, 
     for (int c = 0; c < 3; ++c) lin[c] = base[c] * tex * (amb_[c] + sunc_[c] * cosi);
     return best;
   };
+  const double sub_off = 1.01 * std::sqrt(0.25 * 0.25 + 0.25 * 0.25) / info_.focal_px;  // |delta|, with a margin
   for (int y = y0; y <= y1; ++y) {
     std::uint8_t* row = out.data + static_cast<std::size_t>(y) * out.stride_bytes;
     for (int x = x0; x <= x1; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x);
       const double d[3] = {dir_[3 * i], dir_[3 * i + 1], dir_[3 * i + 2]};
       const double limit = std::fmin(static_cast<double>(v.depth[i]), static_cast<double>(v.pdepth[i]));
+      // Most of the box is not the person: skip a pixel whose rays provably all miss. A sub-pixel ray
+      // is d + delta with |delta| = sub_off; at depth t <= limit its point is within t |delta| of the
+      // centre ray's (times max(1, k) after scaling z by k), so when the centre ray passes every
+      // part farther than its radius plus limit |delta| (+1 mm), none of the five rays hits.
+      bool near = false;
+      for (int k = 0; k < np && !near; ++k) {
+        const Part& pt = parts[k];
+        const double q[3] = {o[0] - pt.c[0], o[1] - pt.c[1], (o[2] - pt.c[2]) * pt.k};
+        const double dz = d[2] * pt.k;
+        const double A = d[0] * d[0] + d[1] * d[1] + dz * dz;
+        const double B = q[0] * d[0] + q[1] * d[1] + q[2] * dz;
+        const double miss2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] - B * B / A;  // squared distance of closest approach
+        const double m = pt.a + limit * sub_off * (pt.k > 1 ? pt.k : 1.0) + 1.0;
+        near = miss2 <= m * m;
+      }
+      if (!near) continue;
       // The pixel integrates 2x2 sub-pixel rays: at the silhouette it mixes person and what is
       // behind (already in `out`). Truth (depth, owner) follows the pixel centre's ray.
       double sum[3] = {0, 0, 0};
