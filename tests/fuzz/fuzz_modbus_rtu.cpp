@@ -20,31 +20,17 @@
 
 #include "io/modbus_server.hpp"
 #include "io/register_map.hpp"
+#include "../unit/io/running_source.hpp"
 
 namespace {
 
 using namespace hc::app::io;
 
-class Source final : public SnapshotSource {
- public:
-  hc::app::Snapshot snapshot() const override {
-    hc::app::Snapshot s;
-    s.status_bits = hc::app::kStatusRunning;
-    s.n_lines = 1;
-    s.lines[0] = {12, 34};
-    return s;
-  }
-  std::uint64_t now_us() const override {
-    return static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
-  }
-};
-
 struct Line {
   int master = -1;
   int slave = -1;  // kept open so the pty never hangs up between inputs
   RegisterMap map;
-  Source src;
+  hc::test::RunningSource src{true};
   ModbusServer* server = nullptr;
 };
 

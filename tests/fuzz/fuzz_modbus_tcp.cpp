@@ -32,33 +32,19 @@
 
 #include "io/modbus_server.hpp"
 #include "io/register_map.hpp"
+#include "../unit/io/running_source.hpp"
 
 namespace {
 
 using namespace hc::app::io;
 using Clock = std::chrono::steady_clock;
 
-class Source final : public SnapshotSource {
- public:
-  hc::app::Snapshot snapshot() const override {
-    hc::app::Snapshot s;
-    s.status_bits = hc::app::kStatusRunning;
-    s.n_lines = 1;
-    s.lines[0] = {12, 34};
-    return s;
-  }
-  std::uint64_t now_us() const override {
-    return static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count());
-  }
-};
-
 constexpr int kMaxClients = 4;  // the server's limit; an input may open up to 8
 
 struct Server {
   int port = 0;
   RegisterMap map;
-  Source src;
+  hc::test::RunningSource src{true};
   ModbusServer* server = nullptr;
 };
 

@@ -16,24 +16,13 @@
 
 #include "io/modbus_server.hpp"
 #include "io/register_map.hpp"
+#include "running_source.hpp"
 
 namespace {
 
 using namespace hc::app::io;
 using Clock = std::chrono::steady_clock;
 
-class Running final : public SnapshotSource {
- public:
-  hc::app::Snapshot snapshot() const override {
-    hc::app::Snapshot s;
-    s.status_bits = hc::app::kStatusRunning;
-    return s;
-  }
-  std::uint64_t now_us() const override {
-    return static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count());
-  }
-};
 
 int free_port() {
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -97,7 +86,7 @@ class IoModbusTcp : public ::testing::Test {
   }
 
   RegisterMap map_;
-  Running src_;
+  hc::test::RunningSource src_;
   ModbusServer server_{map_, src_};
   int port_ = -1;
 };
