@@ -48,6 +48,17 @@ int connect_to(int port) {
   return fd;
 }
 
+// Sends bytes[0..n) one at a time, gap_ms apart, on its own thread (until stop is set).
+std::thread trickle(int fd, std::vector<std::uint8_t> bytes, int gap_ms, std::atomic<bool>& stop) {
+  return std::thread([fd, bytes = std::move(bytes), gap_ms, &stop] {
+    for (std::uint8_t b : bytes) {
+      if (stop.load()) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(gap_ms));
+      if (::send(fd, &b, 1, MSG_NOSIGNAL) != 1) return;
+    }
+  });
+}
+
 // A server on a free loopback port, and the request it must keep answering.
 class IoModbusTcp : public ::testing::Test {
  protected:
@@ -85,22 +96,31 @@ class IoModbusTcp : public ::testing::Test {
     return std::chrono::duration<double>(Clock::now() - t0).count();
   }
 
+  // `slow` sends `head`, then 40 zero bytes one every `gap_ms` while another client asks once:
+  // that client's answer time in s (< 0: none within 5 s).
+  double answer_time_while_trickling(const std::uint8_t* head, std::size_t n, int gap_ms) {
+    const int slow = connect_to(port_), other = connect_to(port_);
+    double s = -1;
+    if (slow >= 0 && other >= 0 && answer_time_s(other, 2.0) >= 0 &&
+        ::send(slow, head, n, 0) == static_cast<ssize_t>(n)) {
+      std::atomic<bool> stop{false};
+      std::thread t = trickle(slow, std::vector<std::uint8_t>(40, 0), gap_ms, stop);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      s = answer_time_s(other, 5.0);
+      stop.store(true);
+      t.join();
+    }
+    if (slow >= 0) ::close(slow);
+    if (other >= 0) ::close(other);
+    return s;
+  }
+
   RegisterMap map_;
   hc::test::RunningSource src_;
   ModbusServer server_{map_, src_};
   int port_ = -1;
 };
 
-// Sends bytes[0..n) one at a time, gap_ms apart, on its own thread (until stop is set).
-std::thread trickle(int fd, std::vector<std::uint8_t> bytes, int gap_ms, std::atomic<bool>& stop) {
-  return std::thread([fd, bytes = std::move(bytes), gap_ms, &stop] {
-    for (std::uint8_t b : bytes) {
-      if (stop.load()) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(gap_ms));
-      if (::send(fd, &b, 1, MSG_NOSIGNAL) != 1) return;
-    }
-  });
-}
 
 TEST_F(IoModbusTcp, RequestSplitAcrossWritesIsStillAnswered) {
   const int fd = connect_to(port_);
@@ -119,44 +139,21 @@ TEST_F(IoModbusTcp, RequestSplitAcrossWritesIsStillAnswered) {
 }
 
 TEST_F(IoModbusTcp, ClientTricklingARequestDoesNotHoldTheOthers) {
-  const int slow = connect_to(port_), other = connect_to(port_);
-  ASSERT_GE(slow, 0);
-  ASSERT_GE(other, 0);
-  ASSERT_GE(answer_time_s(other, 2.0), 0.0);
   // Write multiple registers, 120 of them: 253 bytes, sent one byte every 150 ms (under the old
   // 200 ms byte timeout): every other client waited for the whole frame (6 s for 40 bytes).
   const std::uint8_t head[13] = {0, 1, 0, 0, 0, 247, 1, 16, 0, 0, 0, 120, 240};
-  ASSERT_EQ(::send(slow, head, sizeof head, 0), 13);
-  std::atomic<bool> stop{false};
-  std::thread t = trickle(slow, std::vector<std::uint8_t>(40, 0), 150, stop);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const double s = answer_time_s(other, 5.0);
-  stop.store(true);
-  t.join();
+  const double s = answer_time_while_trickling(head, sizeof head, 150);
   EXPECT_GE(s, 0.0) << "not answered within 5 s";
   EXPECT_LT(s, 1.0) << "answered only after " << s << " s";
-  ::close(slow);
-  ::close(other);
 }
 
 TEST_F(IoModbusTcp, ClientTricklingAnnouncedBytesDoesNotHoldTheOthers) {
-  const int slow = connect_to(port_), other = connect_to(port_);
-  ASSERT_GE(slow, 0);
-  ASSERT_GE(other, 0);
   // An unknown function code whose MBAP length announces 200 bytes more than libmodbus frames:
   // the server reads them away, and used to wait 100 ms for each, so a byte every 90 ms held it.
   const std::uint8_t head[8] = {0, 1, 0, 0, 0, 202, 1, 0x41};
-  ASSERT_EQ(::send(slow, head, sizeof head, 0), 8);
-  std::atomic<bool> stop{false};
-  std::thread t = trickle(slow, std::vector<std::uint8_t>(40, 0), 90, stop);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const double s = answer_time_s(other, 5.0);
-  stop.store(true);
-  t.join();
+  const double s = answer_time_while_trickling(head, sizeof head, 90);
   EXPECT_GE(s, 0.0) << "not answered within 5 s";
   EXPECT_LT(s, 1.0) << "answered only after " << s << " s";
-  ::close(slow);
-  ::close(other);
 }
 
 TEST_F(IoModbusTcp, ClientThatNeverReadsItsRepliesDoesNotWedgeTheServer) {
