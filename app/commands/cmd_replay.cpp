@@ -225,9 +225,9 @@ int cmd_replay(int argc, char** argv) {
           const fw::Measurement* m = nullptr;
           const int nm = pipe.measurements(&m);
           for (int i = 0; i < nm; ++i)
-            std::fprintf(stderr, "  candidate x,y,z %d,%d,%d mm  w x h %d x %d mm  %d px  u,v,d %.1f,%.1f,%.3f\n",
+            std::fprintf(stderr, "  candidate x,y,z %d,%d,%d mm  w x h %d x %d mm  %d px  u,v,d %.1f,%.1f,%.3f  box u %d..%d v %d..%d\n",
                          m[i].x_mm, m[i].y_mm, m[i].z_mm, m[i].width_mm, m[i].height_mm, m[i].n_px, m[i].u_q4 / 16.0,
-                         m[i].v_q4 / 16.0, m[i].d_q8 / 256.0);
+                         m[i].v_q4 / 16.0, m[i].d_q8 / 256.0, m[i].min_u, m[i].max_u, m[i].min_v, m[i].max_v);
           for (int i = 0; i < out.n_tracks; ++i)
             std::fprintf(stderr, "  track %u%s x,y,z %d,%d,%d\n", out.tracks[i].id, out.tracks[i].confirmed ? "" : "?",
                          out.tracks[i].pos.x_mm, out.tracks[i].pos.y_mm, out.tracks[i].pos.z_mm);

@@ -1,6 +1,8 @@
 // tests/bench/bench_pipeline.cpp — whole-pipeline speed: 640x480, 64 disparities, ~15% foreground vs OpenCV StereoBM
 // full-frame on the same images (same run, one core), and 320x240 frames per second; per-stage times (means), and
-// the medians of the whole frame (a shared machine's other jobs inflate the means).
+// the medians of the whole frame (a shared machine's other jobs inflate the means). At 640x480 the two are timed
+// frame by frame in turn (pipeline on frame i, then StereoBM on frame i), so that both see the same machine: a
+// shared machine's slow and fast phases last seconds, and timing one after the other made the ratio swing.
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
@@ -82,6 +84,7 @@ std::vector<std::uint8_t> background_rgb_right(int w, int h) {
 struct Result {
   double ms_per_frame = 0, fg_pct = 0;
   double median_ms = 0;  // robust to the other jobs of a shared machine (the mean is not)
+  std::vector<double> frame_ms;  // every timed frame, in order
   double stage_ms[6] = {};
 };
 
@@ -90,7 +93,9 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
-Result run_pipeline(const Frames& f, int max_disp) {
+// `between` (may be empty) runs after each timed frame, untimed here: the peer, timed by itself.
+template <typename Between>
+Result run_pipeline(const Frames& f, int max_disp, Between between) {
   hc::fw::PipelineConfig c;
   c.width = f.w;
   c.height = f.h;
@@ -135,43 +140,42 @@ Result run_pipeline(const Frames& f, int max_disp) {
       const std::uint32_t v[6] = {t.background_us, t.shadow_us, t.stereo_us, t.label_us, t.track_us, t.count_us};
       for (int k = 0; k < 6; ++k) st[k] += v[k];
       ++n;
+      between(i);
     }
   r.ms_per_frame = sum_us / n / 1000.0;
   r.median_ms = median(frame_ms);
+  r.frame_ms = frame_ms;
   r.fg_pct = 100.0 * fg / n / (f.w * f.h);
   for (int k = 0; k < 6; ++k) r.stage_ms[k] = st[k] / n / 1000.0;
   return r;
 }
 
 // StereoBM gets the grey images ready-made (its time excludes the RGB->grey the pipeline pays).
-struct BmResult {
-  double mean_ms = 0, median_ms = 0;
-};
-BmResult run_stereobm(const Frames& f, int max_disp) {
-  auto bm = cv::StereoBM::create(max_disp, 7);
-  cv::Mat disp;
-  double sum_ms = 0;
-  int n = 0;
-  std::vector<double> frame_ms;
+struct StereoBmPeer {
+  cv::Ptr<cv::StereoBM> bm;
   std::vector<cv::Mat> greys_l, greys_r;
-  for (std::size_t i = 0; i < f.left.size(); ++i) {
-    cv::Mat lg(f.h, f.w, CV_8UC1), rg(f.h, f.w, CV_8UC1);
-    hc::fw::to_gray({f.left[i].data(), f.w, f.h, f.w * 3, 3}, {lg.data, f.w, f.h, f.w, 1});
-    hc::fw::to_gray({f.right[i].data(), f.w, f.h, f.w * 3, 3}, {rg.data, f.w, f.h, f.w, 1});
-    greys_l.push_back(lg);
-    greys_r.push_back(rg);
-  }
-  for (int pass = 0; pass < 3; ++pass)
+  cv::Mat disp;
+  std::vector<double> frame_ms;
+  StereoBmPeer(const Frames& f, int max_disp) : bm(cv::StereoBM::create(max_disp, 7)) {
     for (std::size_t i = 0; i < f.left.size(); ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      bm->compute(greys_l[i], greys_r[i], disp);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      sum_ms += ms;
-      frame_ms.push_back(ms);
-      ++n;
+      cv::Mat lg(f.h, f.w, CV_8UC1), rg(f.h, f.w, CV_8UC1);
+      hc::fw::to_gray({f.left[i].data(), f.w, f.h, f.w * 3, 3}, {lg.data, f.w, f.h, f.w, 1});
+      hc::fw::to_gray({f.right[i].data(), f.w, f.h, f.w * 3, 3}, {rg.data, f.w, f.h, f.w, 1});
+      greys_l.push_back(lg);
+      greys_r.push_back(rg);
     }
-  return {sum_ms / n, median(frame_ms)};
-}
+  }
+  void run(std::size_t i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    bm->compute(greys_l[i], greys_r[i], disp);
+    frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  double mean_ms() const {
+    double s = 0;
+    for (const double v : frame_ms) s += v;
+    return frame_ms.empty() ? 0 : s / static_cast<double>(frame_ms.size());
+  }
+};
 
 }  // namespace
 
@@ -180,18 +184,21 @@ int main() {
   static const char* kStage[] = {"background", "shadow", "stereo", "label", "track", "count"};
   {
     const Frames f = make_frames(640, 480, 30, 0.15);
-    const Result p = run_pipeline(f, 64);
-    const BmResult bm = run_stereobm(f, 64);
+    StereoBmPeer bm(f, 64);
+    const Result p = run_pipeline(f, 64, [&](std::size_t i) { bm.run(i); });
     std::printf("640x480, 64 disparities, foreground %.1f%% (measured by the background stage)\n", p.fg_pct);
     for (int k = 0; k < 6; ++k) std::printf("  stage_%s_ms=%.3f\n", kStage[k], p.stage_ms[k]);
-    std::printf("pipeline_ms_per_frame=%.3f\nstereobm_full_frame_ms=%.3f (grey given)\n", p.ms_per_frame, bm.mean_ms);
-    std::printf("ratio_pipeline_to_stereobm=%.3f (goal <= 0.25)\n", p.ms_per_frame / bm.mean_ms);
-    std::printf("median: pipeline_ms_per_frame=%.3f stereobm_full_frame_ms=%.3f ratio=%.3f\n", p.median_ms, bm.median_ms,
-                p.median_ms / bm.median_ms);
+    std::printf("pipeline_ms_per_frame=%.3f\nstereobm_full_frame_ms=%.3f (grey given; timed in turn with the pipeline)\n",
+                p.ms_per_frame, bm.mean_ms());
+    std::printf("ratio_pipeline_to_stereobm=%.3f (goal <= 0.25)\n", p.ms_per_frame / bm.mean_ms());
+    std::vector<double> paired;
+    for (std::size_t i = 0; i < p.frame_ms.size() && i < bm.frame_ms.size(); ++i) paired.push_back(p.frame_ms[i] / bm.frame_ms[i]);
+    std::printf("median: pipeline_ms_per_frame=%.3f stereobm_full_frame_ms=%.3f ratio=%.3f; median of per-frame ratios %.3f\n",
+                p.median_ms, median(bm.frame_ms), p.median_ms / median(bm.frame_ms), median(paired));
   }
   {
     const Frames f = make_frames(320, 240, 30, 0.15);
-    const Result p = run_pipeline(f, 32);
+    const Result p = run_pipeline(f, 32, [](std::size_t) {});
     std::printf("320x240, 32 disparities, foreground %.1f%%\n", p.fg_pct);
     for (int k = 0; k < 6; ++k) std::printf("  stage_%s_ms=%.3f\n", kStage[k], p.stage_ms[k]);
     std::printf("pipeline_320x240_frames_per_s=%.0f (goal >= 1000)\n", 1000.0 / p.ms_per_frame);
