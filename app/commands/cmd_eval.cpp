@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "cli.hpp"
 #include "commands/commands.hpp"
+#include "commands/miss_breakdown.hpp"
 #include "commands/mot_match.hpp"
 #include "commands/replay_run.hpp"
 #include "firmware/assignment.hpp"
@@ -30,6 +32,12 @@ static const char kEvalHelp[] =
     "                                         frame by 3D distance <= --match-mm (default 500) as CLEAR\n"
     "                                         MOT does: a pair made before is kept while within reach,\n"
     "                                         the rest by minimum total distance\n"
+    "  why the misses and false positives     each miss: hidden (under 15 % of its box shows it, from\n"
+    "                                         truth/ids), no detection (no candidate within 2x --match-mm),\n"
+    "                                         candidate off (within 2x), in a neighbour's track, own track\n"
+    "                                         off (an unmatched track within 2x), no track; the first two\n"
+    "                                         also counted apart under 2 px of disparity; each false\n"
+    "                                         positive: offset, duplicate, ghost (docs/accuracy.md)\n"
     "  3D position error by distance band     matched pairs, by the true distance z (1 m bands): mean\n"
     "                                         distance, mean signed track - truth per camera axis, and\n"
     "                                         the error of people wholly in view (box clear of the border)\n"
@@ -109,6 +117,7 @@ int cmd_eval(int argc, char** argv) {
 
   // Per-frame state.
   std::map<std::uint32_t, std::vector<Hyp>> hyp_by_frame;
+  std::map<std::uint32_t, std::vector<MotPoint>> cand_by_frame;  // the pipeline's measurements
   std::map<std::pair<std::string, bool>, long> counted;
   std::map<std::pair<std::uint32_t, std::string>, int> our_zone;  // (frame, zone) -> occupancy
   long shadow_tp = 0, shadow_fp = 0, shadow_fn = 0, fg_tp = 0, fg_fp = 0, fg_fn = 0, shadow_as_fg = 0, shadow_px = 0;
@@ -127,6 +136,10 @@ int cmd_eval(int argc, char** argv) {
           const fw::TrackReport& t = out.tracks[i];
           if (t.confirmed) hv.push_back({t.id, double(t.pos.x_mm), double(t.pos.y_mm), double(t.pos.z_mm)});
         }
+        const fw::Measurement* ms = nullptr;
+        const int nm = pipe.measurements(&ms);
+        auto& cv = cand_by_frame[frame];
+        for (int i = 0; i < nm; ++i) cv.push_back({i, double(ms[i].x_mm), double(ms[i].y_mm), double(ms[i].z_mm)});
         for (int i = 0; i < out.n_events; ++i)
           ++counted[{pipe.config().lines[out.events[i].line].name, out.events[i].direction == fw::Direction::in}];
         for (int z = 0; z < out.n_zones; ++z) our_zone[{frame, pipe.config().zones[z].name}] = out.zone_occupancy[z];
@@ -214,6 +227,11 @@ int cmd_eval(int argc, char** argv) {
   std::map<int, Band> bands;
   long truncated = 0;
   std::vector<MotPoint> tp, hp;
+  MissBreakdown why;
+  std::vector<std::uint16_t> tids;
+  std::vector<double> visible;
+  std::vector<unsigned char> hyp_scored;
+  const bool have_ids = std::filesystem::is_directory(o.dir + "/truth/ids");
   for (long f = 0; f < frames; ++f) {
     const auto ti = truth_by_frame.find(static_cast<std::uint32_t>(f));
     static const std::vector<const drivers::TruthTrack*> kNone;
@@ -267,6 +285,39 @@ int cmd_eval(int argc, char** argv) {
     if (f < start) continue;  // before the scored window nothing counts, not even false positives
     int beyond = 0;  // unmatched tracks beyond the rated range: not scored
     for (int j = 0; j < m && max_range_mm > 0; ++j) beyond += !hyp_matched[static_cast<std::size_t>(j)] && hv[j].z > max_range_mm;
+    // Why the misses and false positives happened (visibility from truth/ids where it exists).
+    hyp_scored.assign(static_cast<std::size_t>(m), 0);
+    for (int j = 0; j < m; ++j) hyp_scored[static_cast<std::size_t>(j)] = !(max_range_mm > 0 && hv[j].z > max_range_mm);
+    visible.assign(static_cast<std::size_t>(n), -1.0);
+    bool any_miss = false;
+    for (int i = 0; i < n; ++i) any_miss = any_miss || (care_b[i] && (r2c[i] < 0 || r2c[i] >= m));
+    int iw = 0, ih = 0;
+    std::string ie;
+    if (any_miss && have_ids && drivers::read_truth_ids(o.dir, static_cast<std::uint32_t>(f), iw, ih, tids, ie) &&
+        iw == pcfg.width && ih == pcfg.height)
+      for (int i = 0; i < n; ++i) {
+        const drivers::TruthTrack& tt = *tv[i];
+        long shown = 0;
+        for (int y = std::max(0, tt.bbox_y); y < std::min(ih, tt.bbox_y + tt.bbox_h); ++y)
+          for (int x = std::max(0, tt.bbox_x); x < std::min(iw, tt.bbox_x + tt.bbox_w); ++x)
+            shown += tids[static_cast<std::size_t>(y) * iw + x] == static_cast<std::uint16_t>(tt.id);
+        visible[static_cast<std::size_t>(i)] = static_cast<double>(shown) / (static_cast<double>(tt.bbox_w) * tt.bbox_h);
+      }
+    static const std::vector<MotPoint> kNoCand;
+    const auto ci = cand_by_frame.find(static_cast<std::uint32_t>(f));
+    BreakdownInputs bi;
+    bi.truth = tp.data();
+    bi.care = care_b;
+    bi.row_to_hyp = r2c;
+    bi.visible_share = visible.data();
+    bi.n = n;
+    bi.hyp = hp.data();
+    bi.hyp_scored = hyp_scored.data();
+    bi.m = m;
+    bi.candidates = ci == cand_by_frame.end() ? &kNoCand : &ci->second;
+    bi.match_mm = match_mm;
+    bi.far_z_mm = pcfg.baseline_mm * pcfg.focal_px / 2.0;
+    add_frame_breakdown(bi, why);
     matches += matched;
     hyp_dets += m - matched_dont_care - beyond;
     fn += n_care - matched;
@@ -340,6 +391,11 @@ int cmd_eval(int argc, char** argv) {
     }
   std::printf("MOTA %.3f  (gt %ld, fn %ld, fp %ld, idsw %ld)  IDF1 %.3f  ID switches %ld = %.2f per 100 tracks\n",
               mota, gt, fn, fp, idsw, idf1, idsw, idsw_per_100);
+  std::printf("misses: hidden %ld, no detection %ld (+ %ld under 2 px of disparity), candidate off %ld (+ %ld), in a"
+              " neighbour's track %ld, own track off %ld, no track %ld;  false positives: offset %ld, duplicate %ld,"
+              " ghost %ld\n",
+              why.hidden, why.no_detection, why.no_detection_far, why.candidate_off, why.candidate_off_far,
+              why.neighbours_track, why.track_off, why.no_track, why.fp_offset, why.fp_duplicate, why.fp_ghost);
   std::printf("%-8s %8s %12s %10s %22s %18s\n", "z band", "pairs", "mean err mm", "% of z", "mean dx / dy / dz mm",
               "whole in view: n, %");
   for (const auto& [b, v] : bands) {
@@ -384,7 +440,12 @@ int cmd_eval(int argc, char** argv) {
                    v.n_whole > 0 ? 100.0 * v.sum_err_whole / v.sum_z_whole : -1.0);
       first = false;
     }
-    std::fprintf(f, "],\"shadow_f\":%.4f,\"shadow_as_fg_pct\":%.3f,\"foreground_f\":%.4f,\"disparity_mae_px\":%.4f,"
+    std::fprintf(f, "],\"why\":{\"hidden\":%ld,\"no_detection\":%ld,\"no_detection_far\":%ld,\"candidate_off\":%ld,"
+                 "\"candidate_off_far\":%ld,\"neighbours_track\":%ld,\"track_off\":%ld,\"no_track\":%ld,\"fp_offset\":%ld,"
+                 "\"fp_duplicate\":%ld,\"fp_ghost\":%ld}",
+                 why.hidden, why.no_detection, why.no_detection_far, why.candidate_off, why.candidate_off_far,
+                 why.neighbours_track, why.track_off, why.no_track, why.fp_offset, why.fp_duplicate, why.fp_ghost);
+    std::fprintf(f, ",\"shadow_f\":%.4f,\"shadow_as_fg_pct\":%.3f,\"foreground_f\":%.4f,\"disparity_mae_px\":%.4f,"
                  "\"disparity_bad1_pct\":%.3f,\"disparity_coverage_pct\":%.2f}\n",
                  shadow_f, shadow_as_fg_pct, fg_f, disp_mae, disp_bad1_pct, disp_cov_pct);
     std::fclose(f);

@@ -55,6 +55,17 @@ for shadow in ("true", "false"):
             err += abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"])
             n += l["truth_in"] + l["truth_out"]
     print(f"shadow {shadow}: sum over scenarios, lines and directions of |counted - countable| = {err} of {n} countable crossings")
+# Where MOTA is lost (shadow detection on; `headcount eval` prints the same per scenario; docs/accuracy.md).
+gt = 0
+why = {}
+for f in sorted(glob.glob(os.path.join(sys.argv[1], "*.true.json"))):
+    j = json.load(open(f))
+    gt += j["gt"]
+    for k, v in j.get("why", {}).items():
+        why[k] = why.get(k, 0) + v
+if gt and why:
+    print(f"MOTA losses, shadow true, share of {gt} truth person-frames: " +
+          ", ".join(f"{k} {100 * v / gt:.1f}%" for k, v in why.items()))
 PY
 
 # Held out: every scenario rendered again with two other seeds (the scenario's seed + 1000 and + 2000):

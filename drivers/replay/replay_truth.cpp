@@ -236,10 +236,9 @@ bool read_truth_zones(const std::string& dir, std::vector<TruthZone>& out, std::
   });
 }
 
-bool read_truth_disparity(const std::string& dir, std::uint32_t frame, int& width, int& height,
-                          std::vector<std::uint16_t>& disparity_q4, std::string& err) {
+namespace {
+bool read_truth_pgm16(const std::string& path, int& width, int& height, std::vector<std::uint16_t>& out, std::string& err) {
   Image img;
-  const std::string path = dir + "/truth/disparity/" + replay_frame_name(frame) + ".pgm";
   if (!read_image(path, img, err)) return false;
   if (img.channels != 1 || img.bits != 16) {
     err = path + ": expected a 16-bit grey PGM";
@@ -247,8 +246,19 @@ bool read_truth_disparity(const std::string& dir, std::uint32_t frame, int& widt
   }
   width = img.width;
   height = img.height;
-  disparity_q4 = std::move(img.pixels16);
+  out = std::move(img.pixels16);
   return true;
+}
+}  // namespace
+
+bool read_truth_disparity(const std::string& dir, std::uint32_t frame, int& width, int& height,
+                          std::vector<std::uint16_t>& disparity_q4, std::string& err) {
+  return read_truth_pgm16(dir + "/truth/disparity/" + replay_frame_name(frame) + ".pgm", width, height, disparity_q4, err);
+}
+
+bool read_truth_ids(const std::string& dir, std::uint32_t frame, int& width, int& height,
+                    std::vector<std::uint16_t>& ids, std::string& err) {
+  return read_truth_pgm16(dir + "/truth/ids/" + replay_frame_name(frame) + ".pgm", width, height, ids, err);
 }
 
 bool read_truth_shadow(const std::string& dir, std::uint32_t frame, int& width, int& height,

@@ -53,6 +53,9 @@ bool read_truth_disparity(const std::string& dir, std::uint32_t frame, int& widt
                           std::vector<std::uint16_t>& disparity_q4, std::string& err);
 bool read_truth_shadow(const std::string& dir, std::uint32_t frame, int& width, int& height,
                        std::vector<std::uint8_t>& labels, std::string& err);
+// truth/ids/NNNNNN.pgm: the id of the person seen at each left pixel, 0 for none.
+bool read_truth_ids(const std::string& dir, std::uint32_t frame, int& width, int& height,
+                    std::vector<std::uint16_t>& ids, std::string& err);
 
 inline constexpr const char* kTracksHeader = "frame,id,x_mm,y_mm,z_mm,u,v,bbox_x,bbox_y,bbox_w,bbox_h";
 inline constexpr const char* kEventsHeader = "frame,id,line,direction";
