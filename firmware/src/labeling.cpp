@@ -81,20 +81,37 @@ void row_flags(const std::uint16_t* d, const std::uint16_t* dn, std::uint8_t* f,
   if (a <= b) flags_inner(d, dn, f, a, b, lo, w, step, nz);
   for (int x = std::max(a, b + 1); x <= hi; ++x) f[x] = static_cast<std::uint8_t>(flags_at(d, dn, x, lo, w, step, nz));
 }
-typedef std::int32_t VecI32x8 __attribute__((vector_size(32)));
-typedef std::uint8_t VecU8x8 __attribute__((vector_size(8)));
-inline __attribute__((always_inline)) VecI32x8 vmax8(VecI32x8 a, VecI32x8 b) { return a > b ? a : b; }
-// The largest of eight lanes.
-inline __attribute__((always_inline)) std::int32_t hmax8(VecI32x8 v) {
-  v = vmax8(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3));
-  v = vmax8(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5));
-  v = vmax8(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6));
-  return v[0];
-}
+typedef std::int16_t VecI16x8 __attribute__((vector_size(16)));
+typedef std::uint16_t VecU16x8 __attribute__((vector_size(16)));
+typedef std::uint32_t VecU32x8 __attribute__((vector_size(32)));
 inline std::uint64_t load8(const std::uint8_t* p) {
   std::uint64_t v;
   std::memcpy(&v, p, sizeof v);
   return v;
+}
+// Eight flag bytes as a word whose low byte is the first (the bit tricks below count in that order).
+inline std::uint64_t load8_low_first(const std::uint8_t* p) {
+  const std::uint64_t v = load8(p);
+  if constexpr (std::endian::native == std::endian::little) return v;
+  else return __builtin_bswap64(v);
+}
+// Bit k: bit `bit` of byte k (low byte first) of a word of flag bytes, all eight gathered by one multiply.
+inline std::uint32_t gather_bit(std::uint64_t v, int bit) {
+  return static_cast<std::uint32_t>((((v >> bit) & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56);
+}
+// The pixels of the row above joined by eight pixels c .. c + 7 whose flags are v (low byte first):
+// bit i is pixel c - 1 + i (0 <= i <= 9), joined by its SE (NW flag), S (N) or SW (NE) neighbour.
+inline std::uint32_t joined_above(std::uint64_t v) {
+  return gather_bit(v, 1) | gather_bit(v, 2) << 1 | gather_bit(v, 3) << 2;
+}
+// The sum of d[c .. c + n - 1] (1 <= n; lanes from n on count 0) of eight pixels, in 32-bit lanes;
+// d[c + 7] must be readable.
+inline __attribute__((always_inline)) VecU32x8 sum8(const std::uint16_t* d, int c, int n) {
+  const VecI16x8 lane{0, 1, 2, 3, 4, 5, 6, 7};
+  VecI16x8 v;
+  std::memcpy(&v, d + c, sizeof v);
+  const VecI16x8 kept = v & (lane < static_cast<std::int16_t>(std::min(n, 8)));
+  return __builtin_convertvector(reinterpret_cast<VecU16x8>(kept), VecU32x8);
 }
 // Byte index of the lowest set bit of a non-zero word of byte flags (little-endian byte order).
 inline int first_byte(std::uint64_t m) {
@@ -148,6 +165,7 @@ struct Labeler::Storage {
   };
   Stats stats[kMaxProvisionalLabels + 1];
   std::int32_t run_labels[2][hc::cap::kMaxWidth + 16];   // run scan: label at x + 1 of rows y and y - 1 (+ 8 past)
+  std::int16_t run_ends[2][hc::cap::kMaxWidth + 16];     // run scan: last x of the run at x + 1, rows y and y - 1
   std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
   std::int32_t root_of_region[hc::cap::kMaxRegions];
   std::int16_t row_lo[hc::cap::kMaxHeight], row_hi[hc::cap::kMaxHeight];  // x extent of each row's disparities
@@ -218,6 +236,8 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
     std::memset(f + hi + 1, 0, 16);  // ends the scans below within the row
     std::int32_t* cur = s.run_labels[y & 1] + 1;
     const std::int32_t* up = s.run_labels[(y & 1) ^ 1] + 1;
+    std::int16_t* cur_end = s.run_ends[y & 1] + 1;
+    const std::int16_t* up_end = s.run_ends[(y & 1) ^ 1] + 1;
     int x = lo;
     for (;;) {
       std::uint64_t m = load8(f + x) & kHas;  // the next pixel with a disparity starts a run
@@ -239,6 +259,7 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
       // Eight pixels at a time, those past the run masked out (no exit branch per run length).
       std::int32_t l = 0, last = 0;
       std::int64_t sd = 0;
+      VecU32x8 sd8{};
       // A label joined from above is united with l when it is not the label united just before.
       const auto take = [&](std::int32_t nl) {
         if (nl != last) {
@@ -248,33 +269,28 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
       };
       for (int c = x0; c <= x; c += 8) {
         const int left = x - c;  // pixels of the run after c
-#pragma GCC unroll 8
-        for (int k = 0; k < 8; ++k) sd += d[std::min(c + k, x)] & -static_cast<std::int32_t>(k <= left);
-        // The labels above that each pixel joins (0: none), eight pixels in 32-bit lanes. Mostly
-        // they are one label (one run above): then one union for the eight pixels.
-        VecU8x8 fb;
-        std::memcpy(&fb, f + c, sizeof fb);
-        const VecI32x8 zero{}, lane{0, 1, 2, 3, 4, 5, 6, 7};
-        const VecI32x8 b = __builtin_convertvector(fb, VecI32x8) & (lane <= left);
-        VecI32x8 nw, nn, ne;
-        std::memcpy(&nw, up + c - 1, sizeof nw);
-        std::memcpy(&nn, up + c, sizeof nn);
-        std::memcpy(&ne, up + c + 1, sizeof ne);
-        const VecI32x8 a1 = ((b & 2) != zero) & nw, a2 = ((b & 4) != zero) & nn, a3 = ((b & 8) != zero) & ne;
-        const std::int32_t top = hmax8(vmax8(a1, vmax8(a2, a3)));
-        if (top == 0) continue;  // no joins above (labels are >= 1)
-        const VecI32x8 tv = zero + top;
-        const VecI32x8 other = ((a1 != zero) & (a1 != tv)) | ((a2 != zero) & (a2 != tv)) | ((a3 != zero) & (a3 != tv));
-        if (hmax8(-other) == 0) {  // other is 0 or -1 per lane: no other label
-          take(top);
-          continue;
+        if (c + 8 <= w) {
+          sd8 += sum8(d, c, left + 1);
+        } else {  // the row's last pixels: d[c + 7] may lie past the image
+          for (int k = 0; k <= left && k < 8; ++k) sd += d[c + k];
         }
-        for (int k = 0; k < 8; ++k) {  // more than one label above: each join in turn
-          if (a1[k] != 0) take(a1[k]);
-          if (a2[k] != 0) take(a2[k]);
-          if (a3[k] != 0) take(a3[k]);
+        // The pixels above that these join: each lies in one run above (it has a disparity), whose
+        // label and last x the row above left in up and up_end. Mostly they all lie in one run:
+        // then one union for the eight pixels. Flags past the run are masked out.
+        std::uint64_t fv = load8_low_first(f + c);
+        if (left < 7) fv &= (std::uint64_t{1} << (8 * (left + 1))) - 1;
+        std::uint32_t q = joined_above(fv);
+        while (q != 0) {
+          const int qx = c - 1 + std::countr_zero(q);
+          take(up[qx]);
+          const int next = up_end[qx] + 2 - c;  // bit of the first pixel past that run
+          if (next >= 10) break;
+          q &= ~0u << next;
         }
       }
+      sd8 += __builtin_shufflevector(sd8, sd8, 4, 5, 6, 7, 0, 1, 2, 3);
+      sd8 += __builtin_shufflevector(sd8, sd8, 2, 3, 0, 1, 6, 7, 4, 5);
+      sd += sd8[0] + sd8[1];
       n_pixel_labels += (f[x0] & 14u) == 0 ? 1 : 0;
       const int len = x - x0 + 1;
       if (l == 0) {
@@ -294,7 +310,10 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
       st.max_u = std::max<std::int16_t>(st.max_u, static_cast<std::int16_t>(x));
       st.max_v = static_cast<std::int16_t>(y);  // a label's runs come in row order
       for (int c = x0; c <= x; c += 8)  // the pixels past the run are written again by the runs there
-        for (int k = 0; k < 8; ++k) cur[c + k] = l;
+        for (int k = 0; k < 8; ++k) {
+          cur[c + k] = l;
+          cur_end[c + k] = static_cast<std::int16_t>(x);
+        }
       if (++x > hi) break;
     }
     dn = d;
