@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 
 #include "firmware/front_vec.hpp"
 
@@ -29,9 +30,63 @@ inline __attribute__((always_inline)) void colour_row_impl(const std::uint16_t* 
   }
   sum[0] += s0, sum[1] += s1, sum[2] += s2, sum[3] += n;
 }
-HC_VEC void colour_row3(const std::uint16_t* d, const std::uint8_t* px, int x0, int x1, std::int32_t d_q4,
-                        std::int32_t tol_q4, std::uint32_t* sum) {
-  colour_row_impl<3>(d, px, x0, x1, d_q4, tol_q4, sum);
+// Interleaved colour sixteen pixels (48 bytes) at a time: each pixel's test as a byte mask, spread
+// over its three bytes by shuffles, and the masked bytes summed per byte position in 16-bit lanes.
+// Lane i of the t-th 16-byte third is channel (16 t + i) % 3. A lane gains at most 255 per block,
+// so the lanes are emptied into 32-bit sums every 256 blocks (rows of the box count together).
+typedef std::int16_t VecI16x16 __attribute__((vector_size(32)));
+typedef std::uint16_t VecU16x16 __attribute__((vector_size(32)));
+typedef std::int8_t VecI8x16 __attribute__((vector_size(16)));
+typedef std::uint8_t VecU8x16 __attribute__((vector_size(16)));
+struct BoxSums {
+  VecU16x16 bytes[3] = {}, n = {};
+  int blocks = 0;
+};
+inline __attribute__((always_inline)) void empty_lanes(BoxSums& b, std::uint32_t* sum) {
+  for (int t = 0; t < 3; ++t)
+    for (int i = 0; i < 16; ++i) sum[(16 * t + i) % 3] += b.bytes[t][i];
+  for (int i = 0; i < 16; ++i) sum[3] += b.n[i];
+  b = BoxSums{};
+}
+// Members: lo <= d <= hi, one unsigned compare (lo >= 1 keeps out "no disparity").
+inline __attribute__((always_inline)) void colour_block3(const std::uint16_t* d, const std::uint8_t* px, VecU16x16 lo,
+                                                          VecU16x16 span, BoxSums& b) {
+  VecU16x16 v;
+  std::memcpy(&v, d, sizeof v);
+  const VecI16x16 ok = reinterpret_cast<VecI16x16>(v - lo <= span);  // -1 or 0 per pixel
+  const VecI8x16 ok8 = __builtin_convertvector(ok, VecI8x16);
+  const VecI8x16 m[3] = {
+      __builtin_shufflevector(ok8, ok8, 0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5),
+      __builtin_shufflevector(ok8, ok8, 5, 5, 6, 6, 6, 7, 7, 7, 8, 8, 8, 9, 9, 9, 10, 10),
+      __builtin_shufflevector(ok8, ok8, 10, 11, 11, 11, 12, 12, 12, 13, 13, 13, 14, 14, 14, 15, 15, 15)};
+  for (int t = 0; t < 3; ++t) {
+    VecU8x16 p;
+    std::memcpy(&p, px + 16 * t, sizeof p);
+    b.bytes[t] += __builtin_convertvector(p & reinterpret_cast<VecU8x16>(m[t]), VecU16x16);
+  }
+  b.n -= reinterpret_cast<VecU16x16>(ok);  // -(-1) = 1 per member pixel
+}
+// The sums of colour_row_impl<3> over the box's rows y0 .. y1, columns x0 .. x1.
+HC_VEC void colour_box3(ImageView<const std::uint8_t> image, ImageView<const std::uint16_t> disparity_q4, int x0, int x1,
+                        int y0, int y1, std::int32_t d_q4, std::int32_t tol_q4, std::uint32_t* sum) {
+  // |d - d_q4| <= tol_q4 and d != 0 as lo <= d <= hi for 16-bit d.
+  const std::int64_t lo = std::max<std::int64_t>(1, std::int64_t{d_q4} - tol_q4);
+  const std::int64_t hi = std::min<std::int64_t>(0xFFFF, std::int64_t{d_q4} + tol_q4);
+  if (lo > hi) return;  // no disparity can be a member
+  BoxSums b;
+  const VecU16x16 lov = VecU16x16{} + static_cast<std::uint16_t>(lo), span = VecU16x16{} + static_cast<std::uint16_t>(hi - lo);
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint16_t* d = disparity_q4.row(y);
+    const std::uint8_t* px = image.row(y);
+    int x = x0;
+    for (; x + 15 <= x1; x += 16) {
+      if (b.blocks == 256) empty_lanes(b, sum);
+      ++b.blocks;
+      colour_block3(d + x, px + 3 * x, lov, span, b);
+    }
+    if (x <= x1) colour_row_impl<3>(d, px, x, x1, d_q4, tol_q4, sum);
+  }
+  empty_lanes(b, sum);
 }
 HC_VEC void colour_row1(const std::uint16_t* d, const std::uint8_t* px, int x0, int x1, std::int32_t d_q4,
                         std::int32_t tol_q4, std::uint32_t* sum) {
@@ -48,13 +103,13 @@ void region_colour(ImageView<const std::uint8_t> image, ImageView<const std::uin
   const int x0 = std::max<int>(0, m.min_u), x1 = std::min<int>(image.width - 1, m.max_u);
   const std::int32_t d_q4 = (m.d_q8 + 8) / 16;
   std::uint32_t sum[4] = {0, 0, 0, 0};  // per channel, then the pixel count
-  if (x0 <= x1)
+  if (x0 <= x1 && ch == 3)
+    colour_box3(image, disparity_q4, x0, x1, y0, y1, d_q4, tolerance_q4, sum);
+  else if (x0 <= x1)
     for (int y = y0; y <= y1; ++y) {
       const std::uint16_t* d = disparity_q4.row(y);
       const std::uint8_t* px = image.row(y);
-      if (ch == 3) {
-        colour_row3(d, px, x0, x1, d_q4, tolerance_q4, sum);
-      } else if (ch == 1) {
+      if (ch == 1) {
         colour_row1(d, px, x0, x1, d_q4, tolerance_q4, sum);
       } else {  // other layouts: the first channel of each pixel
         for (int x = x0; x <= x1; ++x) {
