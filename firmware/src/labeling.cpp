@@ -164,8 +164,11 @@ struct Labeler::Storage {
     std::int16_t min_u, max_u, min_v, max_v;
   };
   Stats stats[kMaxProvisionalLabels + 1];
-  std::int32_t run_labels[2][hc::cap::kMaxWidth + 16];   // run scan: label at x + 1 of rows y and y - 1 (+ 8 past)
-  std::int16_t run_ends[2][hc::cap::kMaxWidth + 16];     // run scan: last x of the run at x + 1, rows y and y - 1
+  // Run scan, rows y and y - 1: the index within its row of the run at each x (+ 8 past), and each
+  // run's label and last x.
+  std::int16_t run_at[2][hc::cap::kMaxWidth + 16];
+  std::int32_t run_label[2][hc::cap::kMaxWidth];
+  std::int16_t run_last[2][hc::cap::kMaxWidth];
   std::int64_t sum_u[hc::cap::kMaxRegions], sum_v[hc::cap::kMaxRegions], sum_d[hc::cap::kMaxRegions];
   std::int32_t root_of_region[hc::cap::kMaxRegions];
   std::int16_t row_lo[hc::cap::kMaxHeight], row_hi[hc::cap::kMaxHeight];  // x extent of each row's disparities
@@ -180,7 +183,9 @@ bool Labeler::init(int width, int height, const LabelParams& p) {
   if (p.disparity_step_q4 < 0 || p.min_region_px < 1 || p.min_fragment_px < 1 || p.merge_mm < 0) return false;
   if (!s_) {
     s_ = std::make_unique<Storage>();
-    std::memset(s_->run_labels, 0, sizeof s_->run_labels);  // read (and ignored) where the row above is empty
+    std::memset(s_->run_at, 0, sizeof s_->run_at);  // only read where the row above has disparities
+    std::memset(s_->run_label, 0, sizeof s_->run_label);
+    std::memset(s_->run_last, 0, sizeof s_->run_last);
   }
   width_ = width;
   height_ = height;
@@ -234,10 +239,13 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
     std::uint8_t* f = s.flags;
     row_flags(d, dn, f, lo, hi, w, step, kHasDisparity);
     std::memset(f + hi + 1, 0, 16);  // ends the scans below within the row
-    std::int32_t* cur = s.run_labels[y & 1] + 1;
-    const std::int32_t* up = s.run_labels[(y & 1) ^ 1] + 1;
-    std::int16_t* cur_end = s.run_ends[y & 1] + 1;
-    const std::int16_t* up_end = s.run_ends[(y & 1) ^ 1] + 1;
+    std::int16_t* cur_at = s.run_at[y & 1];
+    const std::int16_t* up_at = s.run_at[(y & 1) ^ 1];
+    std::int32_t* cur_label = s.run_label[y & 1];
+    const std::int32_t* up_label = s.run_label[(y & 1) ^ 1];
+    std::int16_t* cur_last = s.run_last[y & 1];
+    const std::int16_t* up_last = s.run_last[(y & 1) ^ 1];
+    int n_runs = 0;
     int x = lo;
     for (;;) {
       std::uint64_t m = load8(f + x) & kHas;  // the next pixel with a disparity starts a run
@@ -248,15 +256,7 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
       if (m == 0) break;
       x += first_byte(m);
       const int x0 = x;
-      for (;;) {  // the run ends before the first pixel that does not join its left neighbour
-        const std::uint64_t stop = ~load8(f + x + 1) & kBit0;
-        if (stop != 0) {
-          x += first_byte(stop);
-          break;
-        }
-        x += 8;
-      }
-      // Eight pixels at a time, those past the run masked out (no exit branch per run length).
+      const int run = n_runs++;
       std::int32_t l = 0, last = 0;
       std::int64_t sd = 0;
       VecU32x8 sd8{};
@@ -267,25 +267,32 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
           l = l == 0 ? nl : join(l, nl);
         }
       };
-      for (int c = x0; c <= x; c += 8) {
-        const int left = x - c;  // pixels of the run after c
+      // Eight pixels at a time until the run ends, before the first pixel that does not join its
+      // left neighbour (one loop finds the end and does the work; pixels past the end are masked).
+      for (int c = x0;; c += 8) {
+        const std::uint64_t stop = ~load8(f + c + 1) & kBit0;
+        const int n8 = stop != 0 ? first_byte(stop) + 1 : 8;  // pixels of the run from c, at most 8
         if (c + 8 <= w) {
-          sd8 += sum8(d, c, left + 1);
+          sd8 += sum8(d, c, n8);
         } else {  // the row's last pixels: d[c + 7] may lie past the image
-          for (int k = 0; k <= left && k < 8; ++k) sd += d[c + k];
+          for (int k = 0; k < n8; ++k) sd += d[c + k];
         }
         // The pixels above that these join: each lies in one run above (it has a disparity), whose
-        // label and last x the row above left in up and up_end. Mostly they all lie in one run:
-        // then one union for the eight pixels. Flags past the run are masked out.
-        std::uint64_t fv = load8_low_first(f + c);
-        if (left < 7) fv &= (std::uint64_t{1} << (8 * (left + 1))) - 1;
+        // label and last x the row above left behind. Mostly they all lie in one run: then one
+        // union for the eight pixels.
+        const std::uint64_t fv = load8_low_first(f + c) & (~std::uint64_t{0} >> (64 - 8 * n8));
         std::uint32_t q = joined_above(fv);
         while (q != 0) {
-          const int qx = c - 1 + std::countr_zero(q);
-          take(up[qx]);
-          const int next = up_end[qx] + 2 - c;  // bit of the first pixel past that run
+          const int above = up_at[c - 1 + std::countr_zero(q)];
+          take(up_label[above]);
+          const int next = up_last[above] + 2 - c;  // bit of the first pixel past that run
           if (next >= 10) break;
           q &= ~0u << next;
+        }
+        for (int k = 0; k < 8; ++k) cur_at[c + k] = static_cast<std::int16_t>(run);  // past the end: rewritten there
+        if (stop != 0) {
+          x = c + n8 - 1;
+          break;
         }
       }
       sd8 += __builtin_shufflevector(sd8, sd8, 4, 5, 6, 7, 0, 1, 2, 3);
@@ -309,11 +316,8 @@ HC_VEC bool Labeler::label_runs(ImageView<const std::uint16_t> disp) {
       st.min_u = std::min<std::int16_t>(st.min_u, static_cast<std::int16_t>(x0));
       st.max_u = std::max<std::int16_t>(st.max_u, static_cast<std::int16_t>(x));
       st.max_v = static_cast<std::int16_t>(y);  // a label's runs come in row order
-      for (int c = x0; c <= x; c += 8)  // the pixels past the run are written again by the runs there
-        for (int k = 0; k < 8; ++k) {
-          cur[c + k] = l;
-          cur_end[c + k] = static_cast<std::int16_t>(x);
-        }
+      cur_label[run] = l;
+      cur_last[run] = static_cast<std::int16_t>(x);
       if (++x > hi) break;
     }
     dn = d;
