@@ -1,10 +1,12 @@
-// app/io/modbus_server.cpp — Modbus servers: TCP via libmodbus listen/receive, RTU on a libmodbus-configured port with own framing; RegisterMap answers.
+// app/io/modbus_server.cpp — Modbus servers: TCP on a libmodbus-opened listening socket with own MBAP framing (poll, per-client slots), RTU on a libmodbus-configured port with own framing; RegisterMap answers.
 #include "io/modbus_server.hpp"
 
 #include <modbus/modbus.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <pthread.h>
-#include <sys/select.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -19,53 +21,64 @@ constexpr int kClientCap = 64;           // matches the schema's modbus.tcp.max_
 constexpr int kSelectSliceMs = 200;      // how quickly a thread notices stop()
 constexpr int kMbapBytes = 7;            // transaction id, protocol id, length, unit id
 constexpr std::uint32_t kByteTimeoutUs = 200000;  // RTU: a frame that stalls mid-way is dropped after this
-// TCP: a request must arrive whole within this from its first byte, and the bytes its MBAP length
-// announces beyond it likewise; a reply that the client does not take within kSendTimeoutMs drops
-// the client. One thread serves every client, so these bound how long one client can hold the others.
-constexpr std::uint32_t kFrameTimeoutUs = 200000;
-constexpr int kSendTimeoutMs = 100;
+// TCP. One thread serves every client and never waits for one: it polls them all, keeps what each
+// has sent so far in that client's slot, and answers a request once the bytes its MBAP header
+// announces are all there. A request must be whole within kFrameTimeoutUs of its first byte, and a
+// client must take a reply within kSendTimeoutUs of the server's first failed try to send it
+// (socket buffers full), else the client is dropped.
+constexpr std::uint64_t kFrameTimeoutUs = 200000;
+constexpr std::uint64_t kSendTimeoutUs = 100000;
+// MBAP length = unit id + PDU: at least a function code, at most a 260-byte ADU.
+constexpr int kMinMbapLength = 2;
+constexpr int kMaxMbapLength = 1 + kMaxPduBytes;
+constexpr int kMaxAdu = kMbapBytes - 1 + kMaxMbapLength;
+static_assert(kMaxAdu == MODBUS_TCP_MAX_ADU_LENGTH, "a client slot holds one whole Modbus TCP ADU");
+constexpr int kAcceptBurst = 16;  // connections taken per poll round (a flood cannot starve the clients)
 
 modbus_t* as_ctx(void* p) { return static_cast<modbus_t*>(p); }
 
-bool send_all(int fd, const std::uint8_t* p, int n) {
-  while (n > 0) {
-    const ssize_t w = ::send(fd, p, static_cast<std::size_t>(n), MSG_NOSIGNAL);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      if (errno == EAGAIN) {  // the client does not read its replies: give up after kSendTimeoutMs
-        pollfd pf{fd, POLLOUT, 0};
-        if (::poll(&pf, 1, kSendTimeoutMs) <= 0) return false;
-        continue;
-      }
-      return false;
-    }
-    p += w;
-    n -= static_cast<int>(w);
-  }
-  return true;
+std::uint64_t mono_us() {
+  timespec t{};
+  ::clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::uint64_t>(t.tv_sec) * 1000000u + static_cast<std::uint64_t>(t.tv_nsec) / 1000u;
 }
 
-// Reads and discards `n` bytes the client announced in its MBAP length but libmodbus did not
-// consume (a function code it does not know). False if they have not all arrived within
-// kFrameTimeoutUs (a deadline for all of them: with one per byte, a client trickling the bytes
-// held every other client for up to 25 s).
-bool drain(int fd, int n) {
-  std::uint8_t sink[64];
-  timespec t0{};
-  ::clock_gettime(CLOCK_MONOTONIC, &t0);
-  while (n > 0) {
-    timespec t{};
-    ::clock_gettime(CLOCK_MONOTONIC, &t);
-    const long waited_ms = (t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000;
-    const long left_ms = static_cast<long>(kFrameTimeoutUs / 1000) - waited_ms;
-    if (left_ms <= 0) return false;
-    pollfd pf{fd, POLLIN, 0};
-    if (::poll(&pf, 1, static_cast<int>(left_ms)) <= 0) return false;
-    const ssize_t r = ::recv(fd, sink, static_cast<std::size_t>(n < 64 ? n : 64), 0);
-    if (r <= 0) return false;
-    n -= static_cast<int>(r);
+// One TCP client's slot: fixed size, so kClientCap of them are the server's whole memory for
+// clients. `in` holds at most one request (with the start of the next when they were pipelined);
+// `out` holds the rest of one reply the socket did not take, and while it does the client's
+// further requests wait in its socket.
+struct TcpClient {
+  int fd = -1;
+  std::uint64_t last_us = 0;      // source clock: last byte received (idle timeout)
+  std::uint64_t frame_us = 0;     // monotonic: first byte of the partial request in `in`
+  std::uint64_t blocked_us = 0;   // monotonic: when sending `out` first found the socket full
+  bool eof = false;               // the client half-closed: answer what is in `in`, then close
+  int in_len = 0;
+  int out_off = 0;
+  int out_len = 0;
+  std::uint8_t in[kMaxAdu];
+  std::uint8_t out[kMaxAdu];
+};
+
+enum class SendResult { done, pending, failed };
+
+// Sends what is left of c.out without waiting.
+SendResult flush(TcpClient& c, std::uint64_t mono) {
+  while (c.out_off < c.out_len) {
+    const ssize_t w = ::send(c.fd, c.out + c.out_off, static_cast<std::size_t>(c.out_len - c.out_off), MSG_NOSIGNAL);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) {
+        if (c.blocked_us == 0) c.blocked_us = mono;
+        return SendResult::pending;
+      }
+      return SendResult::failed;
+    }
+    c.out_off += static_cast<int>(w);
   }
-  return true;
+  c.out_off = c.out_len = 0;
+  c.blocked_us = 0;
+  return SendResult::done;
 }
 
 }  // namespace
@@ -78,11 +91,8 @@ bool ModbusServer::start_tcp(const TcpServerConfig& cfg, std::string& err) {
     err = "modbus tcp: cannot create a context for " + cfg.bind + ":" + std::to_string(cfg.port);
     return false;
   }
-  // No byte timeout: the indication timeout then bounds the whole request (select() counts down
-  // the one timeval libmodbus passes it for every read of a frame). With a 200 ms byte timeout
-  // a client sending one byte every 150 ms held every other client for the whole frame.
-  modbus_set_byte_timeout(ctx, 0, 0);
-  modbus_set_indication_timeout(ctx, 0, kFrameTimeoutUs);
+  // libmodbus only opens the listening socket; tcp_loop() frames the requests itself (MBAP
+  // header) and the register map answers them.
   listen_fd_ = modbus_tcp_listen(ctx, tcp_cfg_.max_clients + 1);
   if (listen_fd_ < 0) {
     err = "modbus tcp: cannot listen on " + cfg.bind + ":" + std::to_string(cfg.port) + ": " +
@@ -90,6 +100,8 @@ bool ModbusServer::start_tcp(const TcpServerConfig& cfg, std::string& err) {
     modbus_free(ctx);
     return false;
   }
+  // Non-blocking: tcp_loop() accepts until the backlog is empty without ever waiting in accept().
+  ::fcntl(listen_fd_, F_SETFL, ::fcntl(listen_fd_, F_GETFL) | O_NONBLOCK);
   tcp_ctx_ = ctx;
   stats_.tcp_listening.store(true);
   stop_.store(false);
@@ -145,103 +157,164 @@ void ModbusServer::stop() {
 }
 
 void ModbusServer::tcp_loop() {
-  modbus_t* ctx = as_ctx(tcp_ctx_);
-  struct Client {
-    int fd = -1;
-    std::uint64_t last_us = 0;
-  };
-  Client clients[kClientCap];
-  std::uint8_t query[MODBUS_TCP_MAX_ADU_LENGTH];
-  std::uint8_t reply[kMbapBytes + kMaxPduBytes];
+  TcpClient clients[kClientCap];
+  pollfd pfd[1 + kClientCap];
+  int slot_of[1 + kClientCap];
+  std::uint8_t reply_pdu[kMaxPduBytes];
   const std::uint64_t idle_us = static_cast<std::uint64_t>(tcp_cfg_.idle_timeout_s) * 1000000u;
-  auto drop = [&](Client& c) {
+  auto drop = [&](TcpClient& c) {
     ::close(c.fd);
-    c.fd = -1;
+    c = TcpClient{};
     stats_.clients.fetch_sub(1);
+  };
+  // Answers the whole requests at the front of c.in, one after another, until a reply has to
+  // wait for the client to read. False when the client was dropped (a bad MBAP length, or the
+  // socket failed).
+  auto serve = [&](TcpClient& c, std::uint64_t mono) {
+    while (c.out_len == 0 && c.in_len >= kMbapBytes - 1) {
+      const int mbap_len = (c.in[4] << 8) | c.in[5];  // unit id + PDU
+      if (mbap_len < kMinMbapLength || mbap_len > kMaxMbapLength) {
+        stats_.bad_frames.fetch_add(1);  // not Modbus, or a length that would never end: at once
+        drop(c);
+        return false;
+      }
+      const int frame = kMbapBytes - 1 + mbap_len;
+      if (c.in_len < frame) return true;  // the rest has not come yet
+      // The PDU is what the MBAP length announces: bytes beyond what the function needs belong
+      // to this request (the map ignores them), and a PDU too short for its function is answered
+      // as a truncated request.
+      const Snapshot snap = src_.snapshot();
+      const int rlen = map_.process(c.in + kMbapBytes, mbap_len - 1, snap, src_.now_us(), reply_pdu);
+      c.out[0] = c.in[0];  // transaction id echoed
+      c.out[1] = c.in[1];
+      c.out[2] = 0;  // protocol id: Modbus
+      c.out[3] = 0;
+      c.out[4] = static_cast<std::uint8_t>((rlen + 1) >> 8);
+      c.out[5] = static_cast<std::uint8_t>((rlen + 1) & 0xFF);
+      c.out[6] = c.in[6];  // unit id echoed (any unit is answered over TCP)
+      std::memcpy(c.out + kMbapBytes, reply_pdu, static_cast<std::size_t>(rlen));
+      c.out_len = kMbapBytes + rlen;
+      c.out_off = 0;
+      c.in_len -= frame;
+      if (c.in_len > 0) {  // the start of a pipelined request, read with this one
+        std::memmove(c.in, c.in + frame, static_cast<std::size_t>(c.in_len));
+        c.frame_us = mono;
+      }
+      const SendResult sr = flush(c, mono);
+      if (sr == SendResult::failed) {
+        drop(c);
+        return false;
+      }
+      if (sr == SendResult::done) stats_.served.fetch_add(1);  // else counted once the rest is sent
+    }
+    return true;
   };
 
   while (!stop_.load()) {
-    fd_set rd;
-    FD_ZERO(&rd);
-    FD_SET(listen_fd_, &rd);
-    int maxfd = listen_fd_;
-    for (const Client& c : clients) {
+    // Wait for the listening socket and every client, no longer than the nearest deadline.
+    std::uint64_t mono = mono_us();
+    int timeout_ms = kSelectSliceMs;
+    auto until = [&](std::uint64_t deadline) {
+      const std::uint64_t ms = deadline > mono ? (deadline - mono + 999) / 1000 : 0;
+      if (ms < static_cast<std::uint64_t>(timeout_ms)) timeout_ms = static_cast<int>(ms);
+    };
+    pfd[0] = {listen_fd_, POLLIN, 0};
+    int n = 1;
+    for (int i = 0; i < kClientCap; ++i) {
+      const TcpClient& c = clients[i];
       if (c.fd < 0) continue;
-      FD_SET(c.fd, &rd);
-      if (c.fd > maxfd) maxfd = c.fd;
+      // While a reply waits, the client's next requests wait in its socket: it is flow-controlled,
+      // and its slot never holds more than one reply.
+      pfd[n] = {c.fd, static_cast<short>(c.out_len > 0 ? POLLOUT : POLLIN), 0};
+      slot_of[n++] = i;
+      if (c.out_len > 0) {
+        until(c.blocked_us + kSendTimeoutUs);
+      } else if (c.in_len > 0) {
+        until(c.frame_us + kFrameTimeoutUs);
+      }
     }
-    timeval tv{0, kSelectSliceMs * 1000};
-    const int r = ::select(maxfd + 1, &rd, nullptr, nullptr, &tv);
-    const std::uint64_t now = src_.now_us();
+    const int r = ::poll(pfd, static_cast<nfds_t>(n), timeout_ms);
     if (r < 0 && errno != EINTR) break;
-    if (r > 0 && FD_ISSET(listen_fd_, &rd)) {
-      // Non-blocking: send_all() gives up on a client that does not read its replies (a blocking
-      // send() waited for it for ever, and no other client was served meanwhile).
-      const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
-      if (fd >= 0) {
-        Client* slot = nullptr;
+    mono = mono_us();
+    const std::uint64_t now = src_.now_us();
+    if (r > 0 && (pfd[0].revents & POLLIN)) {
+      for (int k = 0; k < kAcceptBurst; ++k) {
+        const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+        if (fd < 0) break;  // backlog empty (or out of descriptors: tried again next round)
+        TcpClient* slot = nullptr;
         if (stats_.clients.load() < tcp_cfg_.max_clients) {
-          for (Client& c : clients) {
+          for (TcpClient& c : clients) {
             if (c.fd < 0) {
               slot = &c;
               break;
             }
           }
         }
-        if (slot) {
-          slot->fd = fd;
-          slot->last_us = now;
-          stats_.clients.fetch_add(1);
-        } else {
+        if (!slot) {
           ::close(fd);  // over the limit: refused cleanly; the connected clients are untouched
           stats_.refused.fetch_add(1);
+          continue;
         }
+        const int one = 1;  // each reply is one whole message: no waiting for the previous one's ACK
+        ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+        slot->fd = fd;
+        slot->last_us = now;
+        stats_.clients.fetch_add(1);
       }
     }
-    for (Client& c : clients) {
-      if (c.fd < 0) continue;
-      if (r > 0 && FD_ISSET(c.fd, &rd)) {
-        modbus_set_socket(ctx, c.fd);
-        const int n = modbus_receive(ctx, query);
-        if (n < 0) {  // closed by the peer, or a malformed/stalled frame
-          if (errno != ECONNRESET) stats_.bad_frames.fetch_add(1);
+    for (int k = 1; r > 0 && k < n; ++k) {
+      TcpClient& c = clients[slot_of[k]];
+      const short ev = pfd[k].revents;
+      if (c.fd != pfd[k].fd || ev == 0) continue;
+      if (c.out_len > 0) {  // a reply waited for room
+        const SendResult sr = flush(c, mono);
+        if (sr == SendResult::failed) {
           drop(c);
           continue;
         }
-        c.last_us = now;
-        if (n < kMbapBytes + 1) continue;
-        const int mbap_len = (query[4] << 8) | query[5];  // unit id + PDU
-        if (mbap_len < 2 || mbap_len > kMaxPduBytes + 1) {
+        if (sr == SendResult::pending) continue;
+        stats_.served.fetch_add(1);
+      } else if (c.in_len < kMaxAdu) {  // (always: serve() leaves less than a whole ADU unanswered)
+        // One read per round, at most what completes the slot: every client gets its turn.
+        const ssize_t got = ::recv(c.fd, c.in + c.in_len, static_cast<std::size_t>(kMaxAdu - c.in_len), 0);
+        if (got > 0) {
+          if (c.in_len == 0) c.frame_us = mono;
+          c.in_len += static_cast<int>(got);
+          c.last_us = now;
+        } else if (got == 0) {
+          c.eof = true;
+        } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+          if (c.in_len > 0) stats_.bad_frames.fetch_add(1);  // reset in the middle of a request
+          drop(c);
+          continue;
+        }
+      }
+      if (!serve(c, mono)) continue;
+      if (c.eof && c.out_len == 0) {  // half-closed, and every whole request answered
+        if (c.in_len > 0) stats_.bad_frames.fetch_add(1);  // closed in the middle of a request
+        drop(c);
+      }
+    }
+    // Deadlines: a reply not taken, a request not whole in time, an idle client.
+    for (TcpClient& c : clients) {
+      if (c.fd < 0) continue;
+      if (c.out_len > 0) {
+        if (mono - c.blocked_us >= kSendTimeoutUs) {
+          stats_.slow_readers.fetch_add(1);
+          drop(c);
+        }
+      } else if (c.in_len > 0) {
+        if (mono - c.frame_us >= kFrameTimeoutUs) {
           stats_.bad_frames.fetch_add(1);
           drop(c);
-          continue;
         }
-        if (6 + mbap_len > n && !drain(c.fd, 6 + mbap_len - n)) {
-          drop(c);
-          continue;
-        }
-        const Snapshot snap = src_.snapshot();
-        const int pdu_len = n - kMbapBytes;  // what libmodbus framed; extra announced bytes were drained
-        const int rlen = map_.process(query + kMbapBytes, pdu_len, snap, now, reply + kMbapBytes);
-        reply[0] = query[0];
-        reply[1] = query[1];
-        reply[2] = 0;
-        reply[3] = 0;
-        reply[4] = static_cast<std::uint8_t>((rlen + 1) >> 8);
-        reply[5] = static_cast<std::uint8_t>((rlen + 1) & 0xFF);
-        reply[6] = query[6];  // unit id echoed
-        if (!send_all(c.fd, reply, kMbapBytes + rlen)) {
-          drop(c);
-          continue;
-        }
-        stats_.served.fetch_add(1);
       } else if (idle_us != 0 && now - c.last_us > idle_us) {
         drop(c);
         stats_.idle_closed.fetch_add(1);
       }
     }
   }
-  for (Client& c : clients) {
+  for (TcpClient& c : clients) {
     if (c.fd >= 0) drop(c);
   }
 }

@@ -39,7 +39,9 @@ struct ModbusStats {
   std::atomic<std::uint32_t> refused{0};         // TCP connections over max_clients, closed at once
   std::atomic<std::uint32_t> idle_closed{0};     // TCP clients disconnected for idleness
   std::atomic<std::uint32_t> served{0};          // responses sent (TCP + RTU)
-  std::atomic<std::uint32_t> bad_frames{0};      // CRC errors, truncated or malformed frames
+  std::atomic<std::uint32_t> bad_frames{0};      // CRC errors, truncated or malformed frames; TCP: bad
+                                                 // MBAP lengths, requests not whole within 200 ms
+  std::atomic<std::uint32_t> slow_readers{0};    // TCP clients dropped for not taking a reply within 100 ms
   std::atomic<int> clients{0};                   // TCP clients connected now
   std::atomic<bool> tcp_listening{false};
   std::atomic<bool> rtu_open{false};
@@ -47,8 +49,10 @@ struct ModbusStats {
 
 // Both servers share one RegisterMap (its state is atomic). start_*() allocate the libmodbus
 // context and the thread; after that, serving a request allocates nothing. stop() joins.
-// Client sockets are multiplexed with select(): at most FD_SETSIZE descriptors, so max_clients
-// is capped at 64 by the configuration schema.
+// TCP: one thread polls the listening socket and every client and never waits for any one of
+// them; it frames requests by their MBAP header in a fixed slot per client (one 260-byte ADU in,
+// one reply out). max_clients (at most 64, the schema's cap and the number of slots) bounds the
+// clients; one more is accepted and closed at once (refused).
 class ModbusServer {
  public:
   ModbusServer(RegisterMap& map, const SnapshotSource& src) : map_(map), src_(src) {}

@@ -85,8 +85,9 @@ Server& server() {
         if (std::getenv("HC_FUZZ_STATS")) {  // what the inputs made the server do, printed at exit
           std::atexit([] {
             const ModbusStats& st = server().server->stats();
-            std::fprintf(stderr, "fuzz_modbus_tcp: served %u, refused %u, bad frames %u, idle closed %u\n",
-                         st.served.load(), st.refused.load(), st.bad_frames.load(), st.idle_closed.load());
+            std::fprintf(stderr, "fuzz_modbus_tcp: served %u, refused %u, bad frames %u, slow readers %u, idle closed %u\n",
+                         st.served.load(), st.refused.load(), st.bad_frames.load(), st.slow_readers.load(),
+                         st.idle_closed.load());
           });
         }
         return n;

@@ -38,8 +38,12 @@ int free_port() {
   return ntohs(a.sin_port);
 }
 
-int connect_to(int port) {
+// rcvbuf > 0: the socket's receive buffer, set before connecting (set after, it shrinks a window
+// already offered: the kernel then drops reply data the server had the right to send, discards the
+// server's acknowledgements as out of window, and the connection wedges in both directions).
+int connect_to(int port, int rcvbuf = 0) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd >= 0 && rcvbuf > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
@@ -115,6 +119,61 @@ class IoModbusTcp : public ::testing::Test {
     return s;
   }
 
+
+  // A good client's polls: `n` reads of register 0, `gap_ms` apart; the slowest answer and which.
+  struct PollTimes {
+    double worst_s = 0;
+    int worst_i = -1;
+    int failed = 0;
+  };
+  static PollTimes poll_repeatedly(int fd, int n, int gap_ms) {
+    PollTimes t;
+    for (int i = 0; i < n; ++i) {
+      const double s = answer_time_s(fd, 2.0);
+      if (s < 0) {
+        ++t.failed;
+      } else if (s > t.worst_s) {
+        t.worst_s = s;
+        t.worst_i = i;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(gap_ms));
+    }
+    return t;
+  }
+
+  // True when the server closes fd (end of stream or reset) within timeout_ms; what it sends
+  // before that is read and ignored.
+  static bool closed_by_server(int fd, int timeout_ms) {
+    const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (Clock::now() < end) {
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 5) <= 0) continue;
+      char buf[512];
+      const ssize_t n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) return true;
+    }
+    return false;
+  }
+
+  // What the server sends on fd until `want` bytes have come or timeout_ms has passed.
+  static std::string read_for(int fd, std::size_t want, int timeout_ms) {
+    std::string got;
+    const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (Clock::now() < end && got.size() < want) {
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 5) <= 0) continue;
+      char buf[512];
+      const ssize_t n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+      if (n <= 0) break;
+      got.append(buf, static_cast<std::size_t>(n));
+    }
+    return got;
+  }
+
+  // A good client's answer may take the work itself plus a few ms, never the time another
+  // client's request or reply is allowed (200 / 100 ms).
+  static constexpr double kFairS = 0.050;
+
   RegisterMap map_;
   hc::test::RunningSource src_;
   ModbusServer server_{map_, src_};
@@ -185,6 +244,210 @@ TEST_F(IoModbusTcp, ClientThatNeverReadsItsRepliesDoesNotWedgeTheServer) {
   EXPECT_GE(s, 0.0) << "another client was not answered within 3 s while this one did not read";
   ::close(greedy);
   ::close(other);
+}
+
+// ---- Fairness: what one client does never delays another's answer by more than a few ms ----------
+// (One thread serves every client; it used to read each request with a blocking receive, so a
+// client that had sent part of one held every other client for up to 200 ms, and one that did not
+// read its replies for up to 100 ms.)
+
+TEST_F(IoModbusTcp, PartialHeaderHeldOpenDoesNotDelayOthers) {
+  const int bad = connect_to(port_), good = connect_to(port_);
+  ASSERT_GE(bad, 0);
+  ASSERT_GE(good, 0);
+  const std::uint32_t bad_before = server_.stats().bad_frames.load();
+  const std::uint8_t head[3] = {0, 1, 0};  // three bytes of a seven-byte MBAP header, then nothing
+  ASSERT_EQ(::send(bad, head, sizeof head, 0), 3);
+  const PollTimes t = poll_repeatedly(good, 25, 15);  // ~400 ms: across the 200 ms limit
+  RecordProperty("worst_poll_us", static_cast<int>(t.worst_s * 1e6));
+  EXPECT_EQ(t.failed, 0) << "polls not answered";
+  EXPECT_LT(t.worst_s, kFairS) << "worst poll " << t.worst_s * 1e3 << " ms (poll " << t.worst_i << ")";
+  EXPECT_TRUE(closed_by_server(bad, 1000)) << "the client holding a partial header was not dropped";
+  EXPECT_GT(server_.stats().bad_frames.load(), bad_before) << "the stalled request was not counted";
+  ::close(bad);
+  ::close(good);
+}
+
+TEST_F(IoModbusTcp, ClientTricklingOneByteEvery50msDoesNotDelayOthers) {
+  const int slow = connect_to(port_), good = connect_to(port_);
+  ASSERT_GE(slow, 0);
+  ASSERT_GE(good, 0);
+  const std::uint32_t bad_before = server_.stats().bad_frames.load();
+  // A valid read, one byte every 50 ms: 600 ms for the 12 bytes, past the 200 ms limit.
+  std::atomic<bool> stop{false};
+  std::thread t = trickle(slow, {0, 9, 0, 0, 0, 6, 1, 0x04, 0, 0, 0, 1}, 50, stop);
+  const PollTimes p = poll_repeatedly(good, 40, 15);  // ~650 ms: the whole trickle
+  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
+  stop.store(true);
+  t.join();
+  EXPECT_EQ(p.failed, 0) << "polls not answered";
+  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  EXPECT_TRUE(closed_by_server(slow, 1000)) << "the trickling client was not dropped";
+  EXPECT_GT(server_.stats().bad_frames.load(), bad_before) << "the stalled request was not counted";
+  ::close(slow);
+  ::close(good);
+}
+
+TEST_F(IoModbusTcp, LengthFieldOf5000IsDroppedAtOnceAndDoesNotDelayOthers) {
+  const int bad = connect_to(port_), good = connect_to(port_);
+  ASSERT_GE(bad, 0);
+  ASSERT_GE(good, 0);
+  const std::uint32_t bad_before = server_.stats().bad_frames.load();
+  // MBAP length 5000 (0x1388): more than the 254 a Modbus TCP ADU can carry. Header only, held open.
+  const std::uint8_t head[7] = {0, 1, 0, 0, 0x13, 0x88, 1};
+  const auto t0 = Clock::now();
+  ASSERT_EQ(::send(bad, head, sizeof head, 0), 7);
+  const PollTimes p = poll_repeatedly(good, 10, 15);
+  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
+  EXPECT_EQ(p.failed, 0) << "polls not answered";
+  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  EXPECT_TRUE(closed_by_server(bad, 1000)) << "not dropped for a bad length";
+  EXPECT_GT(server_.stats().bad_frames.load(), bad_before) << "the bad length was not counted";
+  // At once, not at the 200 ms limit of a partial request (the polls above took ~150 ms: the
+  // close must have been there by the first of them).
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 0.5);
+  pollfd pf{bad, POLLIN, 0};
+  EXPECT_EQ(::poll(&pf, 1, 0), 1);
+  ::close(bad);
+  ::close(good);
+}
+
+TEST_F(IoModbusTcp, ClientThatNeverReadsItsRepliesDoesNotDelayOthers) {
+  const int greedy = connect_to(port_, 4096), good = connect_to(port_);
+  ASSERT_GE(greedy, 0);
+  ASSERT_GE(good, 0);
+  ::fcntl(greedy, F_SETFL, ::fcntl(greedy, F_GETFL) | O_NONBLOCK);
+  const std::uint32_t slow_before = server_.stats().slow_readers.load();
+  // 125-register reads (259-byte replies), pipelined and never read, while the good client polls.
+  std::atomic<bool> stop{false};
+  std::thread t([&] {
+    const std::uint8_t req[12] = {0, 1, 0, 0, 0, 6, 1, 0x04, 0, 0, 0, 125};
+    std::vector<std::uint8_t> burst;
+    for (int i = 0; i < 1000; ++i) burst.insert(burst.end(), req, req + sizeof req);
+    std::size_t off = 0;
+    while (!stop.load()) {  // until the server drops it (the socket buffers take megabytes first)
+      const ssize_t w = ::send(greedy, burst.data() + off, burst.size() - off, MSG_NOSIGNAL);
+      if (w > 0) {
+        off = (off + static_cast<std::size_t>(w)) % burst.size();
+      } else if (w < 0 && errno != EAGAIN) {
+        return;  // dropped by the server
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }
+  });
+  const PollTimes p = poll_repeatedly(good, 40, 10);
+  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
+  const auto end = Clock::now() + std::chrono::seconds(3);
+  while (server_.stats().slow_readers.load() == slow_before && Clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stop.store(true);
+  t.join();
+  EXPECT_EQ(p.failed, 0) << "polls not answered";
+  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  EXPECT_GT(server_.stats().slow_readers.load(), slow_before)
+      << "the client that did not read was not dropped (clients " << server_.stats().clients.load() << ", served "
+      << server_.stats().served.load() << ", bad frames " << server_.stats().bad_frames.load() << ")";
+  ::close(greedy);
+  ::close(good);
+}
+
+TEST_F(IoModbusTcp, ConnectionFloodBeyondTheLimitDoesNotDelayOthers) {
+  const int good = connect_to(port_);
+  ASSERT_GE(good, 0);
+  ASSERT_GE(answer_time_s(good, 2.0), 0.0);
+  const std::uint32_t refused_before = server_.stats().refused.load();
+  // 60 connections (the limit is 8), each sending the first byte of a request and staying open.
+  std::atomic<bool> stop{false};
+  std::vector<int> flood;
+  std::thread t([&] {
+    for (int i = 0; i < 60 && !stop.load(); ++i) {
+      const int fd = connect_to(port_);
+      if (fd < 0) continue;
+      const std::uint8_t b = 0;
+      ::send(fd, &b, 1, MSG_NOSIGNAL);
+      flood.push_back(fd);
+      std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    }
+  });
+  const PollTimes p = poll_repeatedly(good, 30, 10);
+  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
+  stop.store(true);
+  t.join();
+  EXPECT_EQ(p.failed, 0) << "polls not answered";
+  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  EXPECT_GE(server_.stats().refused.load() - refused_before, 40u) << "connections over the limit not refused";
+  for (int fd : flood) ::close(fd);
+}
+
+// ---- Framing by the MBAP header --------------------------------------------------------------
+
+TEST_F(IoModbusTcp, PipelinedRequestsAreAnsweredInOrderWithTheirTransactionIds) {
+  const int fd = connect_to(port_);
+  ASSERT_GE(fd, 0);
+  // Three requests in one write: a read of register 0 (tid 0x0102, unit 7), a read whose MBAP
+  // length announces two bytes more than function 04 needs (tid 3: they belong to it and are not
+  // taken for the start of the next request), and a read past the map's end (tid 4, unit 0).
+  constexpr int kPastEnd = kInputCount - 2;  // + 10 runs past the map's end
+  const std::uint8_t reqs[] = {1, 2, 0, 0, 0, 6, 7, 0x04, 0, 0, 0, 1,
+                               0, 3, 0, 0, 0, 8, 1, 0x04, 0, 0, 0, 1, 0xAA, 0xBB,
+                               0, 4, 0, 0, 0, 6, 0, 0x04, kPastEnd >> 8, kPastEnd & 0xFF, 0, 10};
+  ASSERT_EQ(::send(fd, reqs, sizeof reqs, 0), static_cast<ssize_t>(sizeof reqs));
+  const std::uint8_t want[] = {1, 2, 0, 0, 0, 5, 7, 0x04, 2, 0, static_cast<std::uint8_t>(kMapVersion),
+                               0, 3, 0, 0, 0, 5, 1, 0x04, 2, 0, static_cast<std::uint8_t>(kMapVersion),
+                               0, 4, 0, 0, 0, 3, 0, 0x84, 0x02};  // illegal data address
+  EXPECT_EQ(read_for(fd, sizeof want, 2000), std::string(reinterpret_cast<const char*>(want), sizeof want));
+  EXPECT_GE(answer_time_s(fd, 2.0), 0.0) << "the connection is not usable after them";
+  ::close(fd);
+}
+
+TEST_F(IoModbusTcp, LengthShorterThanTheFunctionNeedsIsATruncatedRequest) {
+  const int fd = connect_to(port_);
+  ASSERT_GE(fd, 0);
+  // MBAP length 3 (unit, function 04, one byte): the request ends there, answered "illegal data
+  // value"; the next request on the connection is framed from its own header.
+  const std::uint8_t reqs[] = {0, 5, 0, 0, 0, 3, 1, 0x04, 0, 0, 6, 0, 0, 0, 6, 1, 0x04, 0, 0, 0, 1};
+  ASSERT_EQ(::send(fd, reqs, sizeof reqs, 0), static_cast<ssize_t>(sizeof reqs));
+  const std::uint8_t want[] = {0, 5, 0, 0, 0, 3, 1, 0x84, 0x03,
+                               0, 6, 0, 0, 0, 5, 1, 0x04, 2, 0, static_cast<std::uint8_t>(kMapVersion)};
+  EXPECT_EQ(read_for(fd, sizeof want, 2000), std::string(reinterpret_cast<const char*>(want), sizeof want));
+  ::close(fd);
+}
+
+TEST_F(IoModbusTcp, RequestThenHalfCloseIsAnsweredThenClosed) {
+  const int fd = connect_to(port_);
+  ASSERT_GE(fd, 0);
+  const std::uint8_t req[12] = {0, 9, 0, 0, 0, 6, 1, 0x04, 0, 0, 0, 1};
+  ASSERT_EQ(::send(fd, req, sizeof req, 0), 12);
+  ::shutdown(fd, SHUT_WR);
+  const std::uint8_t want[11] = {0, 9, 0, 0, 0, 5, 1, 0x04, 2, 0, static_cast<std::uint8_t>(kMapVersion)};
+  EXPECT_EQ(read_for(fd, sizeof want, 2000), std::string(reinterpret_cast<const char*>(want), sizeof want));
+  EXPECT_TRUE(closed_by_server(fd, 1000));
+  ::close(fd);
+}
+
+TEST_F(IoModbusTcp, LengthOutsideTheModbusRangeDropsTheClient) {
+  // 0 and 1 (no unit id and function) and 255 (one more than a 260-byte ADU carries): dropped at
+  // once, counted; 254 (the largest) is a request and answered.
+  for (int len : {0, 1, 255, 5000, 65535}) {
+    const int fd = connect_to(port_);
+    ASSERT_GE(fd, 0);
+    const std::uint32_t bad_before = server_.stats().bad_frames.load();
+    const std::uint8_t head[7] = {0, 1, 0, 0, static_cast<std::uint8_t>(len >> 8), static_cast<std::uint8_t>(len & 0xFF), 1};
+    ASSERT_EQ(::send(fd, head, sizeof head, 0), 7);
+    EXPECT_TRUE(closed_by_server(fd, 100)) << "length " << len;
+    EXPECT_EQ(server_.stats().bad_frames.load(), bad_before + 1) << "length " << len;
+    ::close(fd);
+  }
+  const int fd = connect_to(port_);
+  ASSERT_GE(fd, 0);
+  std::vector<std::uint8_t> req = {0, 1, 0, 0, 0, 254, 1, 0x41};  // an unknown function, 252 data bytes
+  req.resize(6 + 254, 0x55);
+  ASSERT_EQ(::send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
+  const std::uint8_t want[9] = {0, 1, 0, 0, 0, 3, 1, 0xC1, 0x01};  // illegal function
+  EXPECT_EQ(read_for(fd, sizeof want, 2000), std::string(reinterpret_cast<const char*>(want), sizeof want));
+  ::close(fd);
 }
 
 }  // namespace
