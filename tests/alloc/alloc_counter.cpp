@@ -1,6 +1,7 @@
 // tests/alloc/alloc_counter.cpp — interposes malloc/calloc/realloc/free and operator new/delete in this binary.
 #include "alloc_counter.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <new>
 
@@ -15,7 +16,9 @@ void* __libc_memalign(std::size_t, std::size_t);
 namespace {
 thread_local bool t_armed = false;
 thread_local std::size_t t_count = 0;
+std::atomic<std::size_t> g_count{0};
 inline void note() {
+  g_count.fetch_add(1, std::memory_order_relaxed);
   if (t_armed) ++t_count;
 }
 }  // namespace
@@ -29,6 +32,7 @@ std::size_t disarm_allocation_counter() {
   t_armed = false;
   return t_count;
 }
+std::size_t allocations_on_all_threads() { return g_count.load(std::memory_order_relaxed); }
 }  // namespace hc::test
 
 extern "C" {

@@ -1,18 +1,24 @@
-// tests/alloc/modbus_alloc_test.cpp — libmodbus receive + register map + reply, the Modbus server's per-request path, allocates nothing.
+// tests/alloc/modbus_alloc_test.cpp — the Modbus TCP server's per-request path (poll, recv, register map, send) and the appliance loop with the building interfaces on allocate nothing.
 #include <gtest/gtest.h>
-#include <modbus/modbus.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstring>
-
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "../unit/io/running_source.hpp"
 #include "alloc_counter.hpp"
 #include "appliance.hpp"
 #include "cli.hpp"
+#include "io/modbus_server.hpp"
 #include "io/register_map.hpp"
 
 namespace {
@@ -20,52 +26,80 @@ namespace {
 using hc::test::arm_allocation_counter;
 using hc::test::disarm_allocation_counter;
 
-// The same calls the TCP server thread makes per request (modbus_set_socket, modbus_receive,
-// RegisterMap::process, send), over a socketpair standing in for the client connection.
-TEST(SteadyState, ModbusRequestPathAllocatesNothing) {
-  int sv[2];
-  ASSERT_EQ(socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
-  modbus_t* ctx = modbus_new_tcp("127.0.0.1", 1502);  // context only; never connects
-  ASSERT_NE(ctx, nullptr);
+// The TCP server thread itself (ModbusServer on loopback, its poll / recv / RegisterMap::process /
+// send path) while one client asks: whole requests, a request split across two writes, an
+// exception. Counted on every thread: only the server thread and this one run, and this one
+// allocates nothing in the loop.
+TEST(SteadyState, ModbusTcpServerAllocatesNothingPerRequest) {
   hc::app::io::RegisterMap map;
   hc::app::io::RegisterMapConfig rc;
   rc.unlock_code = 4321;
   map.configure(rc);
-  hc::app::Snapshot snap;
-  snap.status_bits = hc::app::kStatusRunning;
-  snap.n_lines = 2;
-  snap.lines[0] = {12, 34};
+  hc::test::RunningSource src(true);
+  hc::app::io::ModbusServer server(map, src);
+  int port = -1;
+  std::string err;
+  for (int attempt = 0; attempt < 10 && port < 0; ++attempt) {
+    const int s = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    ASSERT_GE(s, 0);
+    ASSERT_EQ(bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    ASSERT_EQ(getsockname(s, reinterpret_cast<sockaddr*>(&a), &len), 0);
+    close(s);
+    hc::app::io::TcpServerConfig cfg;
+    cfg.bind = "127.0.0.1";
+    cfg.port = ntohs(a.sin_port);
+    if (server.start_tcp(cfg, err)) port = cfg.port;
+  }
+  ASSERT_GT(port, 0) << err;
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int one_ = 1;  // the second part of a split request goes at once, not after an ACK
+  setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one_, sizeof one_);
   const std::uint8_t reqs[3][12] = {
       {0, 1, 0, 0, 0, 6, 1, 0x04, 0, 0, 0, 11},     // header registers
       {0, 2, 0, 0, 0, 6, 1, 0x04, 0, 100, 0, 32},   // line totals
       {0, 3, 0, 0, 0, 6, 1, 0x04, 0x01, 0xF0, 0, 9}, // past the map: exception
   };
-  std::uint8_t query[MODBUS_TCP_MAX_ADU_LENGTH];
-  std::uint8_t reply[7 + hc::app::io::kMaxPduBytes];
-  std::uint8_t sink[512];
+  const int reply_len[3] = {7 + 2 + 22, 7 + 2 + 64, 7 + 2};
+  std::uint8_t got[512];
   int served = 0;
   auto one = [&](int k) {
-    ASSERT_EQ(write(sv[1], reqs[k % 3], 12), 12);
-    modbus_set_socket(ctx, sv[0]);
-    const int n = modbus_receive(ctx, query);
-    ASSERT_EQ(n, 12);
-    const int rlen = map.process(query + 7, n - 7, snap, 1000, reply + 7);
-    std::memcpy(reply, query, 7);
-    reply[5] = static_cast<std::uint8_t>(rlen + 1);
-    ASSERT_EQ(send(sv[0], reply, static_cast<std::size_t>(7 + rlen), MSG_NOSIGNAL), 7 + rlen);
-    ASSERT_GT(read(sv[1], sink, sizeof sink), 0);
+    const std::uint8_t* req = reqs[k % 3];
+    if (k % 7 == 0) {  // in two writes: the server keeps the first part in the client's slot
+      ASSERT_EQ(send(fd, req, 5, MSG_NOSIGNAL), 5);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      ASSERT_EQ(send(fd, req + 5, 7, MSG_NOSIGNAL), 7);
+    } else {
+      ASSERT_EQ(send(fd, req, 12, MSG_NOSIGNAL), 12);
+    }
+    int n = 0;
+    while (n < reply_len[k % 3]) {
+      pollfd p{fd, POLLIN, 0};
+      ASSERT_GT(poll(&p, 1, 2000), 0) << "no reply";
+      const ssize_t r = recv(fd, got + n, sizeof got - static_cast<std::size_t>(n), 0);
+      ASSERT_GT(r, 0) << "dropped";
+      n += static_cast<int>(r);
+    }
+    ASSERT_EQ(n, reply_len[k % 3]);
+    ASSERT_EQ(got[1], req[1]);  // transaction id echoed
     ++served;
   };
   for (int i = 0; i < 10; ++i) one(i);  // warm-up
-  arm_allocation_counter();
+  const std::size_t before = hc::test::allocations_on_all_threads();
   for (int i = 0; i < 3000; ++i) one(i);
-  const std::size_t n = disarm_allocation_counter();
+  const std::size_t n = hc::test::allocations_on_all_threads() - before;
   EXPECT_EQ(served, 3010);
-  EXPECT_EQ(n, 0u) << "allocations in 3,000 Modbus requests";
-  modbus_set_socket(ctx, -1);
-  modbus_free(ctx);
-  close(sv[0]);
-  close(sv[1]);
+  EXPECT_EQ(n, 0u) << "allocations in 3,000 Modbus TCP requests (server thread and client)";
+  close(fd);
+  server.stop();
 }
 
 // The appliance loop with every building interface on (Modbus TCP, GPIO relay + LED, storage

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 
+#include "io/modbus_server.hpp"  // SnapshotSource
 #include "io/register_map.hpp"
 
 namespace hc::test {
