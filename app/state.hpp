@@ -36,6 +36,8 @@ struct FaultCounters {
   std::uint32_t storage_errors = 0;
   std::uint32_t gpio_queue_overflows = 0;
   std::uint32_t modbus_refused = 0;
+  std::uint32_t modbus_bad_frames = 0;    // malformed, truncated or too slow requests (TCP + RTU)
+  std::uint32_t modbus_slow_readers = 0;  // TCP clients dropped for not taking their replies
   std::uint32_t console_errors = 0;
 };
 

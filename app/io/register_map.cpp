@@ -90,6 +90,10 @@ std::uint16_t RegisterMap::input_register(const Snapshot& s, int addr) const {
     case ir::kBadCovariance + 1: return u32(ir::kBadCovariance, f.tracks_bad_covariance);
     case ir::kLabelOverflow:
     case ir::kLabelOverflow + 1: return u32(ir::kLabelOverflow, f.label_overflow_frames);
+    case ir::kModbusBadFrames:
+    case ir::kModbusBadFrames + 1: return u32(ir::kModbusBadFrames, f.modbus_bad_frames);
+    case ir::kModbusSlowReaders:
+    case ir::kModbusSlowReaders + 1: return u32(ir::kModbusSlowReaders, f.modbus_slow_readers);
     default: break;
   }
   if (addr >= ir::kLineBase && addr < ir::kLineBase + 4 * hc::cap::kMaxLines) {

@@ -50,6 +50,8 @@ Snapshot sample() {
   s.faults.tracks_not_started = 7;
   s.faults.tracks_bad_covariance = 1;
   s.faults.label_overflow_frames = 0x12345678;
+  s.faults.modbus_bad_frames = 0x00020003;
+  s.faults.modbus_slow_readers = 4;
   return s;
 }
 
@@ -78,8 +80,8 @@ TEST(IoRegisterMap, VisionFaultCountersAfterTheWordOrder) {
   RegisterMap m;
   m.configure({});
   const Snapshot s = sample();
-  Rsp r = call(m, read(0x04, 20, 11), s);
-  ASSERT_EQ(r.b.size(), 2u + 22u);
+  Rsp r = call(m, read(0x04, 20, 15), s);
+  ASSERT_EQ(r.b.size(), 2u + 30u);
   EXPECT_EQ((r.reg(0) << 16) | r.reg(1), 2) << "20-21 TCP clients refused, as before";
   EXPECT_EQ(r.reg(2), 0) << "22 word order";
   EXPECT_EQ(r.reg(3), 0x0001);
@@ -88,6 +90,9 @@ TEST(IoRegisterMap, VisionFaultCountersAfterTheWordOrder) {
   EXPECT_EQ((r.reg(7) << 16) | r.reg(8), 1) << "27-28 tracks dropped for a bad covariance";
   EXPECT_EQ(r.reg(9), 0x1234);
   EXPECT_EQ(r.reg(10), 0x5678) << "29-30 frames with the label table full";
+  EXPECT_EQ(r.reg(11), 0x0002);
+  EXPECT_EQ(r.reg(12), 0x0003) << "31-32 bad Modbus requests";
+  EXPECT_EQ((r.reg(13) << 16) | r.reg(14), 4) << "33-34 Modbus TCP clients dropped for not reading";
 }
 
 TEST(IoRegisterMap, LinesZonesTracksAndLowWordFirst) {
