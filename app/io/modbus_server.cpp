@@ -34,6 +34,9 @@ constexpr int kMaxMbapLength = 1 + kMaxPduBytes;
 constexpr int kMaxAdu = kMbapBytes - 1 + kMaxMbapLength;
 static_assert(kMaxAdu == MODBUS_TCP_MAX_ADU_LENGTH, "a client slot holds one whole Modbus TCP ADU");
 constexpr int kAcceptBurst = 16;  // connections taken per poll round (a flood cannot starve the clients)
+// accept() failing for want of descriptors or memory leaves the connection in the backlog and the
+// listening socket readable: accepting pauses this long instead of spinning on it.
+constexpr std::uint64_t kAcceptPauseUs = 100000;
 
 modbus_t* as_ctx(void* p) { return static_cast<modbus_t*>(p); }
 
@@ -210,6 +213,7 @@ void ModbusServer::tcp_loop() {
     return true;
   };
 
+  std::uint64_t accept_paused_until = 0;
   while (!stop_.load()) {
     // Wait for the listening socket and every client, no longer than the nearest deadline.
     std::uint64_t mono = mono_us();
@@ -218,7 +222,9 @@ void ModbusServer::tcp_loop() {
       const std::uint64_t ms = deadline > mono ? (deadline - mono + 999) / 1000 : 0;
       if (ms < static_cast<std::uint64_t>(timeout_ms)) timeout_ms = static_cast<int>(ms);
     };
-    pfd[0] = {listen_fd_, POLLIN, 0};
+    const bool accepting = mono >= accept_paused_until;
+    if (!accepting) until(accept_paused_until);
+    pfd[0] = {listen_fd_, static_cast<short>(accepting ? POLLIN : 0), 0};
     int n = 1;
     for (int i = 0; i < kClientCap; ++i) {
       const TcpClient& c = clients[i];
@@ -240,7 +246,13 @@ void ModbusServer::tcp_loop() {
     if (r > 0 && (pfd[0].revents & POLLIN)) {
       for (int k = 0; k < kAcceptBurst; ++k) {
         const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
-        if (fd < 0) break;  // backlog empty (or out of descriptors: tried again next round)
+        if (fd < 0) {  // backlog empty; or out of descriptors or memory: pause, do not spin
+          if (errno == EMFILE || errno == ENFILE || errno == ENOBUFS || errno == ENOMEM) {
+            accept_paused_until = mono + kAcceptPauseUs;
+            stats_.accept_failures.fetch_add(1);
+          }
+          break;
+        }
         TcpClient* slot = nullptr;
         if (stats_.clients.load() < tcp_cfg_.max_clients) {
           for (TcpClient& c : clients) {

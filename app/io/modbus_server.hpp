@@ -42,6 +42,7 @@ struct ModbusStats {
   std::atomic<std::uint32_t> bad_frames{0};      // CRC errors, truncated or malformed frames; TCP: bad
                                                  // MBAP lengths, requests not whole within 200 ms
   std::atomic<std::uint32_t> slow_readers{0};    // TCP clients dropped for not taking a reply within 100 ms
+  std::atomic<std::uint32_t> accept_failures{0}; // accept() out of descriptors or memory (accepting pauses 100 ms)
   std::atomic<int> clients{0};                   // TCP clients connected now
   std::atomic<bool> tcp_listening{false};
   std::atomic<bool> rtu_open{false};

@@ -3,13 +3,17 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <dirent.h>
 #include <poll.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <string>
 #include <thread>
 #include <vector>
@@ -451,3 +455,82 @@ TEST_F(IoModbusTcp, LengthOutsideTheModbusRangeDropsTheClient) {
 }
 
 }  // namespace
+
+namespace {
+// An open descriptor of /proc/self/task/TID/stat for this process's thread named `name`; -1 if none.
+int open_thread_stat(const char* name) {
+  DIR* d = ::opendir("/proc/self/task");
+  if (!d) return -1;
+  int out = -1;
+  while (const dirent* e = ::readdir(d)) {
+    if (e->d_name[0] == '.' || out >= 0) continue;
+    const std::string base = std::string("/proc/self/task/") + e->d_name;
+    char comm[32] = {};
+    const int c = ::open((base + "/comm").c_str(), O_RDONLY | O_CLOEXEC);
+    if (c < 0) continue;
+    const ssize_t n = ::read(c, comm, sizeof comm - 1);
+    ::close(c);
+    if (n > 0 && std::string(comm) == std::string(name) + "\n") out = ::open((base + "/stat").c_str(), O_RDONLY | O_CLOEXEC);
+  }
+  ::closedir(d);
+  return out;
+}
+// CPU time (utime + stime, clock ticks) from a thread's stat descriptor (re-read from offset 0); -1 on error.
+long thread_cpu_ticks(int stat_fd) {
+  char buf[1024] = {};
+  const ssize_t n = ::pread(stat_fd, buf, sizeof buf - 1, 0);
+  const char* p = n > 0 ? std::strrchr(buf, ')') : nullptr;  // fields after "pid (comm)": state is field 3
+  unsigned long ut = 0, st = 0;
+  if (!p || std::sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &ut, &st) != 2) return -1;
+  return static_cast<long>(ut + st);
+}
+}  // namespace
+
+// Out of file descriptors, accept() fails and the connection stays queued, so the listening socket
+// stays readable: the server must pause accepting, not spin on it (a spin takes a whole core from
+// the vision pipeline). The process's descriptor limit is lowered until only the client's socket
+// fits, so that the server's accept() fails with EMFILE.
+TEST_F(IoModbusTcp, OutOfDescriptorsTheServerPausesAcceptingInsteadOfSpinning) {
+  int stat_fd = -1;  // opened now: later there is no descriptor to spare (the thread names itself on start)
+  for (int i = 0; i < 100 && stat_fd < 0; ++i) {
+    stat_fd = open_thread_stat("hc-modbus-tcp");
+    if (stat_fd < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(stat_fd, 0) << "no thread named hc-modbus-tcp";
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &old), 0);
+  std::vector<int> held;  // fill every descriptor below the new limit but one
+  rlimit low = old;
+  int top = 0;
+  for (int fd = 0; fd < 4096; ++fd)
+    if (::fcntl(fd, F_GETFD) != -1) top = fd;
+  low.rlim_cur = static_cast<rlim_t>(top + 8);
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  for (;;) {
+    const int fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+    if (fd < 0) break;
+    held.push_back(fd);
+  }
+  ASSERT_FALSE(held.empty());
+  ::close(held.back());
+  held.pop_back();
+  const int client = connect_to(port_);  // takes the last descriptor; the server's accept() has none
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const long t0 = thread_cpu_ticks(stat_fd);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const long t1 = thread_cpu_ticks(stat_fd);
+  const std::uint32_t failures = server_.stats().accept_failures.load();
+  for (const int fd : held) ::close(fd);
+  ::setrlimit(RLIMIT_NOFILE, &old);
+  ASSERT_GE(client, 0);
+  ::close(stat_fd);
+  ASSERT_GE(t0, 0);
+  EXPECT_GT(failures, 0u) << "accept() did not fail: the test did not exhaust the descriptors";
+  const long hz = ::sysconf(_SC_CLK_TCK);
+  EXPECT_LT(t1 - t0, hz / 10) << "the server thread used " << (t1 - t0) << " ticks of " << hz
+                              << "/s in 0.5 s: it spins on the listening socket";
+  EXPECT_LE(failures, 10u) << "accept() retried " << failures << " times in 0.55 s";
+  // With descriptors back, the queued client is accepted and answered.
+  EXPECT_GE(answer_time_s(client, 2.0), 0) << "the queued client was never served";
+  ::close(client);
+}

@@ -52,6 +52,7 @@ Snapshot sample() {
   s.faults.label_overflow_frames = 0x12345678;
   s.faults.modbus_bad_frames = 0x00020003;
   s.faults.modbus_slow_readers = 4;
+  s.faults.modbus_accept_failures = 5;
   return s;
 }
 
@@ -80,8 +81,8 @@ TEST(IoRegisterMap, VisionFaultCountersAfterTheWordOrder) {
   RegisterMap m;
   m.configure({});
   const Snapshot s = sample();
-  Rsp r = call(m, read(0x04, 20, 15), s);
-  ASSERT_EQ(r.b.size(), 2u + 30u);
+  Rsp r = call(m, read(0x04, 20, 17), s);
+  ASSERT_EQ(r.b.size(), 2u + 34u);
   EXPECT_EQ((r.reg(0) << 16) | r.reg(1), 2) << "20-21 TCP clients refused, as before";
   EXPECT_EQ(r.reg(2), 0) << "22 word order";
   EXPECT_EQ(r.reg(3), 0x0001);
@@ -93,6 +94,7 @@ TEST(IoRegisterMap, VisionFaultCountersAfterTheWordOrder) {
   EXPECT_EQ(r.reg(11), 0x0002);
   EXPECT_EQ(r.reg(12), 0x0003) << "31-32 bad Modbus requests";
   EXPECT_EQ((r.reg(13) << 16) | r.reg(14), 4) << "33-34 Modbus TCP clients dropped for not reading";
+  EXPECT_EQ((r.reg(15) << 16) | r.reg(16), 5) << "35-36 Modbus TCP accept failures";
 }
 
 TEST(IoRegisterMap, LinesZonesTracksAndLowWordFirst) {
