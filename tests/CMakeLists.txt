@@ -8,14 +8,14 @@ target_include_directories(hc_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hc_unit_tests PRIVATE hc_app GTest::gtest_main)
 target_compile_definitions(hc_unit_tests PRIVATE HC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            HC_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
-gtest_discover_tests(hc_unit_tests PROPERTIES LABELS unit TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(hc_unit_tests PROPERTIES LABELS unit TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" DISCOVERY_TIMEOUT 60)
 
 # The no-allocation proof: malloc/new interposed in this binary only.
 file(GLOB HC_ALLOC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/alloc/*.cpp)
 add_executable(hc_alloc_tests ${HC_ALLOC_SOURCES})
 target_link_libraries(hc_alloc_tests PRIVATE hc_app GTest::gtest)
 target_compile_definitions(hc_alloc_tests PRIVATE HC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(hc_alloc_tests PROPERTIES LABELS "unit;alloc" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(hc_alloc_tests PROPERTIES LABELS "unit;alloc" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" DISCOVERY_TIMEOUT 60)
 
 # Integration tests: scripts run against the built binary; exit 77 = skipped (reported as SKIP).
 file(GLOB HC_INTEGRATION_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.sh

@@ -491,6 +491,11 @@ long thread_cpu_ticks(int stat_fd) {
 // the vision pipeline). The process's descriptor limit is lowered until only the client's socket
 // fits, so that the server's accept() fails with EMFILE.
 TEST_F(IoModbusTcp, OutOfDescriptorsTheServerPausesAcceptingInsteadOfSpinning) {
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizer runtimes probe memory through a pipe of their own: with every descriptor taken,
+  // UBSan's vptr check reports the server's source object as invalid. The plain build runs it.
+  GTEST_SKIP() << "needs every file descriptor; the sanitizer runtimes need some of their own";
+#endif
   int stat_fd = -1;  // opened now: later there is no descriptor to spare (the thread names itself on start)
   for (int i = 0; i < 100 && stat_fd < 0; ++i) {
     stat_fd = open_thread_stat("hc-modbus-tcp");
