@@ -71,7 +71,7 @@ static const KeyDesc kTrackingKeys[] = {
      "velocity uncertainty of a newly seen person, mm/s"},
     {"vision.track.reid_frames", KeyType::integer, "30", 0, 10000, nullptr,
      "a track given up (death_misses) keeps its id this long: a new track confirmed where it would be by now takes that id, frames (0 = off)"},
-    {"vision.track.reid_mm", KeyType::integer, "700", 0, 5000, nullptr,
+    {"vision.track.reid_mm", KeyType::integer, "1200", 0, 5000, nullptr,
      "how near a new track must be to where a given-up track would be by now (its last position moved on at its velocity) to take its id, mm"},
     {"vision.track.colour_sigma", KeyType::integer, "16", 0, 255, nullptr,
      "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},

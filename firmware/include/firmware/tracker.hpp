@@ -29,7 +29,7 @@ struct TrackParams {
   int min_z_mm = 300;            // nearest valid distance from the camera
   int reid_frames = 30;          // a confirmed track lost (death_misses) keeps its identity this many frames:
                                  // a new track confirmed where it would be by now takes its id (0 = off)
-  int reid_mm = 700;             // ... within this distance of its last position moved on at its velocity
+  int reid_mm = 1200;            // ... within this distance of its last position moved on at its velocity
   int colour_sigma = 16;         // grey levels: expected change of a person's mean colour between frames;
                                  // the colour distance in these units is added to the assignment cost (0 = off)
   bool coast_on_floor = true;    // a track predicted only loses the up-down part of its velocity (people walk
