@@ -177,6 +177,13 @@ class IoModbusTcp : public ::testing::Test {
   // A good client's answer may take the work itself plus a few ms, never the time another
   // client's request or reply is allowed (200 / 100 ms).
   static constexpr double kFairS = 0.050;
+  // Records the worst poll (gtest XML property worst_poll_us) and checks that every poll was
+  // answered, the slowest within kFairS.
+  void expect_fair(const PollTimes& t) {
+    RecordProperty("worst_poll_us", static_cast<int>(t.worst_s * 1e6));
+    EXPECT_EQ(t.failed, 0) << "polls not answered";
+    EXPECT_LT(t.worst_s, kFairS) << "worst poll " << t.worst_s * 1e3 << " ms (poll " << t.worst_i << ")";
+  }
 
   RegisterMap map_;
   hc::test::RunningSource src_;
@@ -263,9 +270,7 @@ TEST_F(IoModbusTcp, PartialHeaderHeldOpenDoesNotDelayOthers) {
   const std::uint8_t head[3] = {0, 1, 0};  // three bytes of a seven-byte MBAP header, then nothing
   ASSERT_EQ(::send(bad, head, sizeof head, 0), 3);
   const PollTimes t = poll_repeatedly(good, 25, 15);  // ~400 ms: across the 200 ms limit
-  RecordProperty("worst_poll_us", static_cast<int>(t.worst_s * 1e6));
-  EXPECT_EQ(t.failed, 0) << "polls not answered";
-  EXPECT_LT(t.worst_s, kFairS) << "worst poll " << t.worst_s * 1e3 << " ms (poll " << t.worst_i << ")";
+  expect_fair(t);
   EXPECT_TRUE(closed_by_server(bad, 1000)) << "the client holding a partial header was not dropped";
   EXPECT_GT(server_.stats().bad_frames.load(), bad_before) << "the stalled request was not counted";
   ::close(bad);
@@ -281,11 +286,9 @@ TEST_F(IoModbusTcp, ClientTricklingOneByteEvery50msDoesNotDelayOthers) {
   std::atomic<bool> stop{false};
   std::thread t = trickle(slow, {0, 9, 0, 0, 0, 6, 1, 0x04, 0, 0, 0, 1}, 50, stop);
   const PollTimes p = poll_repeatedly(good, 40, 15);  // ~650 ms: the whole trickle
-  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
   stop.store(true);
   t.join();
-  EXPECT_EQ(p.failed, 0) << "polls not answered";
-  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  expect_fair(p);
   EXPECT_TRUE(closed_by_server(slow, 1000)) << "the trickling client was not dropped";
   EXPECT_GT(server_.stats().bad_frames.load(), bad_before) << "the stalled request was not counted";
   ::close(slow);
@@ -302,9 +305,7 @@ TEST_F(IoModbusTcp, LengthFieldOf5000IsDroppedAtOnceAndDoesNotDelayOthers) {
   const auto t0 = Clock::now();
   ASSERT_EQ(::send(bad, head, sizeof head, 0), 7);
   const PollTimes p = poll_repeatedly(good, 10, 15);
-  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
-  EXPECT_EQ(p.failed, 0) << "polls not answered";
-  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  expect_fair(p);
   EXPECT_TRUE(closed_by_server(bad, 1000)) << "not dropped for a bad length";
   EXPECT_GT(server_.stats().bad_frames.load(), bad_before) << "the bad length was not counted";
   // At once, not at the 200 ms limit of a partial request (the polls above took ~150 ms: the
@@ -341,15 +342,13 @@ TEST_F(IoModbusTcp, ClientThatNeverReadsItsRepliesDoesNotDelayOthers) {
     }
   });
   const PollTimes p = poll_repeatedly(good, 40, 10);
-  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
   const auto end = Clock::now() + std::chrono::seconds(3);
   while (server_.stats().slow_readers.load() == slow_before && Clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   stop.store(true);
   t.join();
-  EXPECT_EQ(p.failed, 0) << "polls not answered";
-  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  expect_fair(p);
   EXPECT_GT(server_.stats().slow_readers.load(), slow_before)
       << "the client that did not read was not dropped (clients " << server_.stats().clients.load() << ", served "
       << server_.stats().served.load() << ", bad frames " << server_.stats().bad_frames.load() << ")";
@@ -376,11 +375,9 @@ TEST_F(IoModbusTcp, ConnectionFloodBeyondTheLimitDoesNotDelayOthers) {
     }
   });
   const PollTimes p = poll_repeatedly(good, 30, 10);
-  RecordProperty("worst_poll_us", static_cast<int>(p.worst_s * 1e6));
   stop.store(true);
   t.join();
-  EXPECT_EQ(p.failed, 0) << "polls not answered";
-  EXPECT_LT(p.worst_s, kFairS) << "worst poll " << p.worst_s * 1e3 << " ms (poll " << p.worst_i << ")";
+  expect_fair(p);
   EXPECT_GE(server_.stats().refused.load() - refused_before, 40u) << "connections over the limit not refused";
   for (int fd : flood) ::close(fd);
 }
