@@ -12,6 +12,7 @@
 #include "commands/commands.hpp"
 #include "commands/miss_breakdown.hpp"
 #include "commands/mot_match.hpp"
+#include "commands/oracle_candidates.hpp"
 #include "commands/replay_run.hpp"
 #include "firmware/assignment.hpp"
 #include "replay/replay_truth.hpp"
@@ -21,6 +22,7 @@ namespace hc::app {
 static const char kEvalHelp[] =
     "usage: headcount eval DIR [--config FILE] [--set key=value ...] [--board DIR] [--json OUT]\n"
     "                          [--every N] [--match-mm MM] [--from FRAME] [--max-range-mm MM]\n"
+    "                          [--oracle SIGMA_D_PX[,SIGMA_UV_PX]]\n"
     "\n"
     "Runs the whole pipeline on the replay directory DIR itself (the same configuration layers as\n"
     "`headcount replay`) and compares it with DIR/truth (docs/replay-format.md). Prints:\n"
@@ -49,6 +51,11 @@ static const char kEvalHelp[] =
     "--max-range-mm MM scores MOTA, IDF1 and ID switches within a rated range only: truth people\n"
     "farther than MM (z) are don't-care, and so are tracks farther than MM that match nobody. Count\n"
     "accuracy is not affected (every crossing in view is judged).\n"
+    "--oracle SIGMA_D_PX[,SIGMA_UV_PX] scores the tracker and counter alone: the vision front end's\n"
+    "candidates are replaced by the truth people (every one whose centre of gravity is in the image\n"
+    "and under whom at least 15 % of their box shows them, from truth/ids), at their true (u, v) and\n"
+    "disparity b f / z, plus Gaussian noise of SIGMA_D_PX px in disparity and SIGMA_UV_PX px in u and\n"
+    "v (repeatable). The shadow and disparity figures are then not measured.\n"
     "Images are compared every --every N frames (default 5) after the background has learned.\n"
     "  --json OUT   the same figures, machine-readable\n"
     "\n"
@@ -81,7 +88,8 @@ double acc(long truth, long got) {
 int cmd_eval(int argc, char** argv) {
   Args args(argc, argv, 1,
             {{"--config", true, false}, {"--set", true, true}, {"--board", true, false}, {"--json", true, false},
-             {"--every", true, false}, {"--match-mm", true, false}, {"--from", true, false}, {"--max-range-mm", true, false}});
+             {"--every", true, false}, {"--match-mm", true, false}, {"--from", true, false}, {"--max-range-mm", true, false},
+             {"--oracle", true, false}});
   if (args.help()) {
     std::fputs(kEvalHelp, stdout);
     return 0;
@@ -101,6 +109,11 @@ int cmd_eval(int argc, char** argv) {
   const long from_arg = args.has("--from") ? std::atol(args.get("--from").c_str()) : -1;
   if (args.has("--from") && from_arg < 0) return usage_error("eval", "--from must be a frame number >= 0");
 
+  OracleParams oracle;
+  const bool use_oracle = args.has("--oracle");
+  if (use_oracle && !parse_oracle_arg(args.get("--oracle"), oracle))
+    return usage_error("eval", "--oracle takes SIGMA_D_PX[,SIGMA_UV_PX], each a number >= 0");
+
   std::string err;
   std::vector<drivers::TruthTrack> truth_tracks;
   std::vector<drivers::TruthEvent> truth_events;
@@ -114,6 +127,11 @@ int cmd_eval(int argc, char** argv) {
   std::map<std::uint32_t, std::vector<const drivers::TruthTrack*>> truth_by_frame;
   for (const auto& t : truth_tracks)
     if (t.bbox_w > 0 && t.bbox_h > 0) truth_by_frame[t.frame].push_back(&t);
+
+  if (use_oracle && !use_oracle_candidates(o, oracle, err)) {
+    std::fprintf(stderr, "headcount eval: %s\n", err.c_str());
+    return 1;
+  }
 
   // Per-frame state.
   std::map<std::uint32_t, std::vector<Hyp>> hyp_by_frame;
@@ -143,7 +161,7 @@ int cmd_eval(int argc, char** argv) {
         for (int i = 0; i < out.n_events; ++i)
           ++counted[{pipe.config().lines[out.events[i].line].name, out.events[i].direction == fw::Direction::in}];
         for (int z = 0; z < out.n_zones; ++z) our_zone[{frame, pipe.config().zones[z].name}] = out.zone_occupancy[z];
-        if (out.background_learning || frame % every != 0) return true;
+        if (out.background_learning || use_oracle || frame % every != 0) return true;
         int w = 0, h = 0;
         std::string e;
         const fw::ImageView<const std::uint8_t> lab = pipe.labels_left();

@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "commands/commands.hpp"
+#include "commands/oracle_candidates.hpp"
 #include "commands/replay_run.hpp"
 #include "config/config.hpp"
 #include "imageio/image_io.hpp"
@@ -19,7 +20,7 @@ namespace hc::app {
 static const char kReplayHelp[] =
     "usage: headcount replay DIR [--config FILE] [--set key=value ...] --tracks OUT.csv --counts OUT.json\n"
     "                            [--events OUT.csv] [--board DIR] [--no-site] [--verbose]\n"
-    "                            [--dump DIR]\n"
+    "                            [--dump DIR] [--oracle SIGMA_D_PX[,SIGMA_UV_PX]]\n"
     "       headcount replay DIR --bench [--config FILE] [--set key=value ...]\n"
     "\n"
     "Runs the whole pipeline (background, shadow, subtraction stereo, labeling, EKF tracking,\n"
@@ -35,6 +36,9 @@ static const char kReplayHelp[] =
     "                    crossing made in the last ~2 s while the person was hidden may still be pending\n"
     "  --settle          count those too, as if their tracks were lost for good (as headcount eval does)\n"
     "  --verbose         one line per frame on stderr: foreground, regions, candidates, tracks\n"
+    "  --oracle SIGMA_D_PX[,SIGMA_UV_PX]\n"
+    "                    the tracker and counter alone, on the truth people as candidates (see\n"
+    "                    headcount eval --help; needs DIR/truth)\n"
     "  --dump DIR        write DIR/disparity/NNNNNN.pgm (16-bit, disparity x 16) for every frame and\n"
     "                    DIR/background_disparity.pgm (the learned background's, last matched)\n"
     "  --bench           load every frame into memory first, run the pipeline with no I/O and print\n"
@@ -141,7 +145,8 @@ int cmd_replay(int argc, char** argv) {
   Args args(argc, argv, 1,
             {{"--config", true, false}, {"--set", true, true}, {"--tracks", true, false}, {"--counts", true, false},
              {"--events", true, false}, {"--settle", false, false}, {"--bench", false, false}, {"--board", true, false},
-             {"--no-site", false, false}, {"--verbose", false, false}, {"--dump", true, false}});
+             {"--no-site", false, false}, {"--verbose", false, false}, {"--dump", true, false},
+             {"--oracle", true, false}});
   if (args.help()) {
     std::fputs(kReplayHelp, stdout);
     return 0;
@@ -155,6 +160,16 @@ int cmd_replay(int argc, char** argv) {
   o.sets = args.all("--set");
   o.use_site = !args.has("--no-site");
   if (args.has("--bench")) return run_bench(o);
+  if (args.has("--oracle")) {
+    OracleParams op;
+    if (!parse_oracle_arg(args.get("--oracle"), op))
+      return usage_error("replay", "--oracle takes SIGMA_D_PX[,SIGMA_UV_PX], each a number >= 0");
+    std::string e;
+    if (!use_oracle_candidates(o, op, e)) {
+      std::fprintf(stderr, "headcount replay: %s\n", e.c_str());
+      return 1;
+    }
+  }
   if (!args.has("--tracks") && !args.has("--counts") && !args.has("--events"))
     return usage_error("replay", "nothing to write: give --tracks, --counts, --events, or --bench");
 

@@ -61,6 +61,7 @@ long run_replay(const ReplayOptions& o, const ReplayFrameFn& fn, fw::PipelineCon
   f.left = {left.data(), bytes, info.width, info.height, stride, hal::PixelFormat::rgb8};
   f.right = {right.data(), bytes, info.width, info.height, stride, hal::PixelFormat::rgb8};
   auto out = std::make_unique<fw::PipelineOutput>();
+  std::vector<fw::Measurement> given(o.candidates ? 4 * hc::cap::kMaxMeasurements : 0);
   long n = 0;
   for (;;) {
     const hal::Status s = cam.grab(f, 1000);
@@ -73,6 +74,8 @@ long run_replay(const ReplayOptions& o, const ReplayFrameFn& fn, fw::PipelineCon
     in.left = {left.data(), info.width, info.height, static_cast<int>(stride), 3};
     in.right = {right.data(), info.width, info.height, static_cast<int>(stride), 3};
     in.timestamp_us = f.timestamp_us;
+    if (o.candidates)
+      pipe->override_measurements(given.data(), o.candidates(f.sequence, *pipe, given.data(), static_cast<int>(given.size())));
     pipe->step(in, *out, nullptr);
     ++n;
     if (!fn(f.sequence, *out, *pipe)) return n;

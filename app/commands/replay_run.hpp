@@ -17,6 +17,10 @@ struct ReplayOptions {
   std::string config_file;                   // laid over DIR/site.conf
   std::vector<std::string> sets;             // key=value, last
   bool use_site = true;                      // DIR/site.conf for lines and zones
+  // Optional (eval --oracle): per frame, before the pipeline steps, writes up to `capacity` person
+  // candidates for it and returns how many; they replace the vision front end's
+  // (Pipeline::override_measurements).
+  std::function<int(std::uint32_t frame, const fw::Pipeline& pipe, fw::Measurement* out, int capacity)> candidates;
 };
 
 // board.conf (if found) + DIR/site.conf (if present and use_site) + --config + --set; camera

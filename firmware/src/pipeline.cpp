@@ -30,6 +30,9 @@ class PipelineImpl {
   Region regions[hc::cap::kMaxRegions];
   Measurement meas[hc::cap::kMaxMeasurements];
   int n_regions = 0, n_merged = 0, n_meas = 0;
+  Measurement override_meas[hc::cap::kMaxMeasurements];
+  int n_override = -1;  // >= 0: the next step() uses override_meas (override_measurements)
+  std::uint32_t override_dropped = 0;
 };
 
 Pipeline::Pipeline() = default;
@@ -141,7 +144,8 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
   const std::uint64_t t1 = now();
   out.background_learning = p.bg_left.learning() || p.bg_right.learning();
   out.foreground_px = ok_in ? p.bg_left.foreground_px() : 0;
-  const bool vision = ok_in && !out.background_learning;
+  const bool overridden = p.n_override >= 0;
+  const bool vision = ok_in && !out.background_learning && !overridden;
   if (vision) {
     p.shadow_left.apply(in.left, p.bg_left.background(), p.mask_left.view());
     p.shadow_right.apply(in.right, p.bg_right.background(), p.mask_right.view());
@@ -188,6 +192,14 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
                                &out.dropped_measurements, &p.n_merged);
     if (p.cfg.track.colour_sigma > 0)
       for (int i = 0; i < p.n_meas; ++i) region_colour(in.left, p.disparity_q4.view(), p.meas[i]);
+  }
+  if (overridden) {
+    if (ok_in && !out.background_learning) {
+      p.n_meas = p.n_override;
+      for (int i = 0; i < p.n_meas; ++i) p.meas[i] = p.override_meas[i];
+      out.dropped_measurements = p.override_dropped;
+    }
+    p.n_override = -1;
   }
   const std::uint64_t t4 = now();
   p.tracker.step(p.meas, p.n_meas);
@@ -265,6 +277,18 @@ void Pipeline::relearn_background() {
   if (!impl_) return;
   impl_->bg_left.relearn();
   impl_->bg_right.relearn();
+}
+
+void Pipeline::override_measurements(const Measurement* m, int n) {
+  if (!impl_) return;
+  PipelineImpl& p = *impl_;
+  if (n < 0 || m == nullptr) {
+    p.n_override = -1;
+    return;
+  }
+  p.n_override = std::min(n, hc::cap::kMaxMeasurements);
+  p.override_dropped = static_cast<std::uint32_t>(n - p.n_override);
+  for (int i = 0; i < p.n_override; ++i) p.override_meas[i] = m[i];
 }
 
 void Pipeline::reset_tracks() {

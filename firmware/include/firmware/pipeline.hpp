@@ -120,6 +120,11 @@ class Pipeline {
   // now_us: optional monotonic clock for per-stage times (nullptr = no timing).
   void step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_us)() = nullptr);
   void relearn_background();
+  // For evaluation tools: the next step() takes these person candidates (copied; beyond
+  // kMaxMeasurements they are dropped and counted in dropped_measurements) in place of the vision
+  // front end's. The backgrounds still learn (learning still gates tracking); shadow, stereo and
+  // labeling are skipped for that frame. n < 0 cancels.
+  void override_measurements(const Measurement* m, int n);
   // End of a recording: fills out.events with the crossings still pending (Counter::flush) and
   // nothing else; the tracks are retired. For replays; a live appliance never calls it.
   void finish(PipelineOutput& out);

@@ -1,0 +1,182 @@
+// tests/unit/app/oracle_test.cpp — eval --oracle: truth people as candidates (visibility, geometry, noise) and the pipeline's candidate override.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "commands/oracle_candidates.hpp"
+#include "firmware/pipeline.hpp"
+
+namespace hc::app {
+namespace {
+
+constexpr int kW = 160, kH = 120;
+constexpr double kFocal = 200, kBase = 120;
+
+// A truth row for a person standing at (x, y, z) mm, their box kBoxW x kBoxH px around the centre.
+constexpr int kBoxW = 10, kBoxH = 30;
+drivers::TruthTrack person(int id, double x, double y, double z) {
+  drivers::TruthTrack t;
+  t.id = id;
+  t.x_mm = x;
+  t.y_mm = y;
+  t.z_mm = z;
+  t.u = kW / 2.0 + kFocal * x / z;
+  t.v = kH / 2.0 + kFocal * y / z;
+  t.bbox_x = static_cast<int>(t.u) - kBoxW / 2;
+  t.bbox_y = static_cast<int>(t.v) - kBoxH / 2;
+  t.bbox_w = kBoxW;
+  t.bbox_h = kBoxH;
+  return t;
+}
+
+// Paints `share` of a person's box (its top rows) with their id.
+void paint(std::vector<std::uint16_t>& ids, const drivers::TruthTrack& t, double share) {
+  const int rows = static_cast<int>(std::lround(share * t.bbox_h));
+  for (int y = t.bbox_y; y < t.bbox_y + rows; ++y)
+    for (int x = t.bbox_x; x < t.bbox_x + t.bbox_w; ++x)
+      if (x >= 0 && x < kW && y >= 0 && y < kH) ids[static_cast<std::size_t>(y) * kW + x] = static_cast<std::uint16_t>(t.id);
+}
+
+fw::StereoGeometry geo() { return fw::StereoGeometry::make(kBase, kFocal, kW / 2.0, kH / 2.0); }
+
+TEST(EvalOracle, OnlyPeopleInViewWithEnoughOfTheirBoxShowingAreCandidates) {
+  const drivers::TruthTrack a = person(1, 300, 200, 6000), hidden = person(2, -500, 200, 7000),
+                            outside = person(3, 5000, 200, 4000);  // u = 330: right of the image
+  ASSERT_GE(outside.u, kW);
+  std::vector<std::uint16_t> ids(static_cast<std::size_t>(kW) * kH, 0);
+  paint(ids, a, 1.0);
+  paint(ids, hidden, 0.10);  // under the 15 % rule
+  const std::vector<const drivers::TruthTrack*> people{&a, &hidden, &outside};
+  fw::Measurement m[8];
+  const int n = oracle_candidates(people, &ids, kW, kH, geo(), kFocal, kBase, OracleParams{}, 7, m, 8);
+  ASSERT_EQ(n, 1);
+  // With no noise the candidate is the person: Eqs. (2)-(3) give back their position to a few mm.
+  EXPECT_NEAR(m[0].x_mm, 300, 3);
+  EXPECT_NEAR(m[0].y_mm, 200, 3);
+  EXPECT_NEAR(m[0].z_mm, 6000, 3);
+  EXPECT_NEAR(m[0].d_q8 / 256.0, kBase * kFocal / 6000, 1.0 / 256);
+  EXPECT_EQ(m[0].n_px, kBoxW * kBoxH);
+  EXPECT_EQ(m[0].min_u, a.bbox_x);
+  EXPECT_EQ(m[0].max_v, a.bbox_y + kBoxH - 1);
+  EXPECT_NEAR(m[0].width_mm, kBoxW * 6000 / kFocal, 10);
+  EXPECT_FALSE(m[0].has_colour);
+
+  // 20 % shown passes the rule; without truth/ids everyone in view is a candidate.
+  paint(ids, hidden, 0.20);
+  EXPECT_EQ(oracle_candidates(people, &ids, kW, kH, geo(), kFocal, kBase, OracleParams{}, 7, m, 8), 2);
+  EXPECT_EQ(oracle_candidates(people, nullptr, kW, kH, geo(), kFocal, kBase, OracleParams{}, 7, m, 8), 2);
+  // Capacity is respected.
+  EXPECT_EQ(oracle_candidates(people, nullptr, kW, kH, geo(), kFocal, kBase, OracleParams{}, 7, m, 1), 1);
+}
+
+TEST(EvalOracle, NoiseIsRepeatableAndHasTheStatedSpread) {
+  const drivers::TruthTrack a = person(4, 0, 0, 8000);
+  const std::vector<const drivers::TruthTrack*> people{&a};
+  OracleParams op;
+  op.sigma_d_px = 0.1;
+  op.sigma_uv_px = 0.5;
+  const double d_true = kBase * kFocal / 8000;
+  double sum = 0, sum2 = 0, sum_u2 = 0;
+  const int frames = 4000;
+  for (int f = 0; f < frames; ++f) {
+    fw::Measurement m1[1], m2[1];
+    ASSERT_EQ(oracle_candidates(people, nullptr, kW, kH, geo(), kFocal, kBase, op, static_cast<std::uint32_t>(f), m1, 1), 1);
+    ASSERT_EQ(oracle_candidates(people, nullptr, kW, kH, geo(), kFocal, kBase, op, static_cast<std::uint32_t>(f), m2, 1), 1);
+    ASSERT_EQ(m1[0].d_q8, m2[0].d_q8);  // the same (seed, frame, person): the same draw
+    ASSERT_EQ(m1[0].u_q4, m2[0].u_q4);
+    const double e = m1[0].d_q8 / 256.0 - d_true, eu = m1[0].u_q4 / 16.0 - a.u;
+    sum += e;
+    sum2 += e * e;
+    sum_u2 += eu * eu;
+  }
+  const double mean = sum / frames, sd = std::sqrt(sum2 / frames - mean * mean), sd_u = std::sqrt(sum_u2 / frames);
+  EXPECT_NEAR(mean, 0.0, 0.01);
+  EXPECT_NEAR(sd, 0.1, 0.01);
+  EXPECT_NEAR(sd_u, 0.5, 0.05);
+  // Another seed draws differently.
+  OracleParams other = op;
+  other.seed = 2;
+  fw::Measurement m1[1], m2[1];
+  int differ = 0;
+  for (int f = 0; f < 20; ++f) {
+    oracle_candidates(people, nullptr, kW, kH, geo(), kFocal, kBase, op, static_cast<std::uint32_t>(f), m1, 1);
+    oracle_candidates(people, nullptr, kW, kH, geo(), kFocal, kBase, other, static_cast<std::uint32_t>(f), m2, 1);
+    differ += m1[0].d_q8 != m2[0].d_q8;
+  }
+  EXPECT_GE(differ, 15);
+}
+
+TEST(EvalOracle, ArgumentIsOneOrTwoNonNegativeNumbers) {
+  OracleParams op;
+  EXPECT_TRUE(parse_oracle_arg("0", op));
+  EXPECT_EQ(op.sigma_d_px, 0);
+  EXPECT_TRUE(parse_oracle_arg("0.06,0.5", op));
+  EXPECT_DOUBLE_EQ(op.sigma_d_px, 0.06);
+  EXPECT_DOUBLE_EQ(op.sigma_uv_px, 0.5);
+  for (const char* bad : {"", "x", "-0.1", "0.1,", "0.1,abc", "0.1,-1", "0.1x", "nan", "inf"}) {
+    OracleParams o;
+    EXPECT_FALSE(parse_oracle_arg(bad, o)) << bad;
+  }
+}
+
+// The pipeline takes the given candidates in place of its own: on blank frames (no vision
+// candidate at all) a person walking toward the camera is tracked and confirmed from them.
+TEST(EvalOracle, ThePipelineTracksOverriddenCandidatesOnFramesWithNothingInThem) {
+  fw::PipelineConfig c;
+  c.width = kW;
+  c.height = kH;
+  c.channels = 1;
+  c.focal_px = kFocal;
+  c.cx_px = kW / 2.0;
+  c.cy_px = kH / 2.0;
+  c.baseline_mm = kBase;
+  c.fps = 30;
+  c.max_disparity = 32;
+  auto pipe = std::make_unique<fw::Pipeline>();
+  ASSERT_EQ(pipe->init(c), fw::PipelineStatus::ok);
+  std::vector<std::uint8_t> grey(static_cast<std::size_t>(kW) * kH, 128);
+  const fw::FrameIn in{{grey.data(), kW, kH, kW, 1}, {grey.data(), kW, kH, kW, 1}, 0};
+  auto out = std::make_unique<fw::PipelineOutput>();
+  int learning = 0;
+  for (;; ++learning) {  // the backgrounds learn first, as without the override
+    pipe->step(in, *out);
+    if (!out->background_learning) break;
+    ASSERT_LT(learning, 1000);
+  }
+  EXPECT_EQ(out->people_tracked, 0);
+  const fw::StereoGeometry g = geo();
+  int confirmed_at = -1;
+  for (int f = 0; f < 20; ++f) {
+    const drivers::TruthTrack p = person(1, 200, 300, 6000 - 30.0 * f);
+    const std::vector<const drivers::TruthTrack*> people{&p};
+    fw::Measurement m[1];
+    ASSERT_EQ(oracle_candidates(people, nullptr, kW, kH, g, kFocal, kBase, OracleParams{}, static_cast<std::uint32_t>(f), m, 1), 1);
+    pipe->override_measurements(m, 1);
+    pipe->step(in, *out);
+    fw::Measurement const* seen = nullptr;
+    ASSERT_EQ(pipe->measurements(&seen), 1);
+    EXPECT_EQ(seen[0].z_mm, m[0].z_mm);
+    if (confirmed_at < 0 && out->people_tracked == 1) confirmed_at = f;
+  }
+  EXPECT_EQ(confirmed_at, c.track.birth_hits - 1);
+  ASSERT_EQ(out->people_tracked, 1);
+  EXPECT_NEAR(out->tracks[0].pos.z_mm, 6000 - 30.0 * 19, 60);
+  // The override lasts one frame: the next step is the vision front end's again (nothing in view).
+  pipe->step(in, *out);
+  fw::Measurement const* seen = nullptr;
+  EXPECT_EQ(pipe->measurements(&seen), 0);
+  // More candidates than the table holds: the rest are dropped and counted.
+  const drivers::TruthTrack q = person(9, -300, 300, 5000);
+  fw::Measurement one[1];
+  ASSERT_EQ(oracle_candidates({&q}, nullptr, kW, kH, g, kFocal, kBase, OracleParams{}, 0, one, 1), 1);
+  std::vector<fw::Measurement> many(hc::cap::kMaxMeasurements + 3, one[0]);
+  pipe->override_measurements(many.data(), static_cast<int>(many.size()));
+  pipe->step(in, *out);
+  EXPECT_EQ(pipe->measurements(&seen), hc::cap::kMaxMeasurements);
+  EXPECT_EQ(out->dropped_measurements, 3u);
+}
+
+}  // namespace
+}  // namespace hc::app
