@@ -39,6 +39,7 @@ struct FaultCounters {
   std::uint32_t modbus_bad_frames = 0;    // malformed, truncated or too slow requests (TCP + RTU)
   std::uint32_t modbus_slow_readers = 0;  // TCP clients dropped for not taking their replies
   std::uint32_t modbus_accept_failures = 0;  // TCP accept() out of descriptors or memory
+  std::uint32_t modbus_idle_closed = 0;      // TCP clients disconnected for sending nothing for idle_timeout_s
   std::uint32_t console_errors = 0;
 };
 

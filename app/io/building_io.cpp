@@ -384,6 +384,7 @@ void BuildingIo::after_frame(const Snapshot& snap, const fw::PipelineOutput& out
   f.modbus_bad_frames = m.modbus->stats().bad_frames.load();
   f.modbus_slow_readers = m.modbus->stats().slow_readers.load();
   f.modbus_accept_failures = m.modbus->stats().accept_failures.load();
+  f.modbus_idle_closed = m.modbus->stats().idle_closed.load();
   f.gpio_queue_overflows = m.health.pulses_lost.load();
   f.storage_errors = m.storage_errors.load();
   f.console_errors = m.console ? m.console->errors() : 0;

@@ -258,10 +258,10 @@ void Console::cmd_status() {
   outf("tracks_not_started=%u tracks_bad_covariance=%u label_overflow_frames=%u\n", f.tracks_not_started,
        f.tracks_bad_covariance, f.label_overflow_frames);
   outf("storage_errors=%u pulses_lost=%u gpio_errors=%u modbus_clients=%u modbus_refused=%u modbus_served=%u "
-       "modbus_bad_frames=%u modbus_slow_readers=%u modbus_accept_failures=%u console_errors=%u\n",
+       "modbus_bad_frames=%u modbus_slow_readers=%u modbus_accept_failures=%u modbus_idle_closed=%u console_errors=%u\n",
        f.storage_errors, health_.pulses_lost.load(), health_.gpio_errors.load(), health_.modbus_clients.load(),
        f.modbus_refused, health_.modbus_served.load(), f.modbus_bad_frames, f.modbus_slow_readers,
-       f.modbus_accept_failures, errors_);
+       f.modbus_accept_failures, f.modbus_idle_closed, errors_);
 }
 
 void Console::cmd_counts() {

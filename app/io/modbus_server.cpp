@@ -183,6 +183,17 @@ void ModbusServer::tcp_loop() {
       }
       const int frame = kMbapBytes - 1 + mbap_len;
       if (c.in_len < frame) return true;  // the rest has not come yet
+      if (c.in[2] != 0 || c.in[3] != 0) {
+        // Not Modbus (protocol id 0): discarded unanswered, as the Modbus TCP implementation guide
+        // has a server do; its length still frames it, so the next request is read as usual.
+        stats_.bad_frames.fetch_add(1);
+        c.in_len -= frame;
+        if (c.in_len > 0) {
+          std::memmove(c.in, c.in + frame, static_cast<std::size_t>(c.in_len));
+          c.frame_us = mono;
+        }
+        continue;
+      }
       // The PDU is what the MBAP length announces: bytes beyond what the function needs belong
       // to this request (the map ignores them), and a PDU too short for its function is answered
       // as a truncated request.

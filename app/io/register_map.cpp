@@ -96,6 +96,8 @@ std::uint16_t RegisterMap::input_register(const Snapshot& s, int addr) const {
     case ir::kModbusSlowReaders + 1: return u32(ir::kModbusSlowReaders, f.modbus_slow_readers);
     case ir::kModbusAcceptFailures:
     case ir::kModbusAcceptFailures + 1: return u32(ir::kModbusAcceptFailures, f.modbus_accept_failures);
+    case ir::kModbusIdleClosed:
+    case ir::kModbusIdleClosed + 1: return u32(ir::kModbusIdleClosed, f.modbus_idle_closed);
     default: break;
   }
   if (addr >= ir::kLineBase && addr < ir::kLineBase + 4 * hc::cap::kMaxLines) {

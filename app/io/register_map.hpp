@@ -47,6 +47,7 @@ inline constexpr int kLabelOverflow = 29;    // u32: frames whose label or regio
 inline constexpr int kModbusBadFrames = 31;  // u32: malformed, truncated or too slow Modbus requests (TCP + RTU)
 inline constexpr int kModbusSlowReaders = 33;  // u32: TCP clients dropped for not taking their replies
 inline constexpr int kModbusAcceptFailures = 35;  // u32: TCP accept() out of descriptors or memory
+inline constexpr int kModbusIdleClosed = 37;      // u32: TCP clients disconnected after idle_timeout_s of silence
 inline constexpr int kLineBase = 100;        // + 4*i: in (u32), + 4*i + 2: out (u32)
 inline constexpr int kZoneBase = 200;        // + i: occupancy
 inline constexpr int kTrackBase = 300;       // + 4*k: id (low 16 bits), x, y, z (int16, mm)

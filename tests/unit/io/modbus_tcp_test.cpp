@@ -403,6 +403,43 @@ TEST_F(IoModbusTcp, PipelinedRequestsAreAnsweredInOrderWithTheirTransactionIds) 
   ::close(fd);
 }
 
+TEST_F(IoModbusTcp, AnIdleClientIsDisconnectedAndCounted) {
+  ModbusServer idle_server{map_, src_};
+  TcpServerConfig cfg;
+  cfg.bind = "127.0.0.1";
+  cfg.idle_timeout_s = 1;
+  std::string err;
+  int port = -1;
+  for (int attempt = 0; attempt < 10 && port < 0; ++attempt) {
+    cfg.port = free_port();
+    if (cfg.port > 0 && idle_server.start_tcp(cfg, err)) port = cfg.port;
+  }
+  ASSERT_GT(port, 0) << err;
+  const int fd = connect_to(port);
+  ASSERT_GE(fd, 0);
+  EXPECT_GE(answer_time_s(fd, 2.0), 0.0);
+  EXPECT_EQ(idle_server.stats().idle_closed.load(), 0u);
+  EXPECT_TRUE(closed_by_server(fd, 3000)) << "not disconnected after 1 s of silence";
+  EXPECT_EQ(idle_server.stats().idle_closed.load(), 1u);
+  ::close(fd);
+  idle_server.stop();
+}
+
+TEST_F(IoModbusTcp, ARequestWithAnotherProtocolIdIsDiscardedAndTheNextIsAnswered) {
+  const int fd = connect_to(port_);
+  ASSERT_GE(fd, 0);
+  const std::uint32_t bad0 = server_.stats().bad_frames.load();
+  // Protocol id 0x0001 (not Modbus) with a well-formed read, then a Modbus read in the same write:
+  // only the second is answered, and the first is counted as a bad frame.
+  const std::uint8_t reqs[] = {0, 7, 0, 1, 0, 6, 1, 0x04, 0, 0, 0, 1, 0, 8, 0, 0, 0, 6, 1, 0x04, 0, 0, 0, 1};
+  ASSERT_EQ(::send(fd, reqs, sizeof reqs, 0), static_cast<ssize_t>(sizeof reqs));
+  const std::uint8_t want[] = {0, 8, 0, 0, 0, 5, 1, 0x04, 2, 0, static_cast<std::uint8_t>(kMapVersion)};
+  EXPECT_EQ(read_for(fd, sizeof want + 1, 500), std::string(reinterpret_cast<const char*>(want), sizeof want));
+  EXPECT_EQ(server_.stats().bad_frames.load(), bad0 + 1);
+  EXPECT_GE(answer_time_s(fd, 2.0), 0.0) << "the connection stays usable";
+  ::close(fd);
+}
+
 TEST_F(IoModbusTcp, LengthShorterThanTheFunctionNeedsIsATruncatedRequest) {
   const int fd = connect_to(port_);
   ASSERT_GE(fd, 0);

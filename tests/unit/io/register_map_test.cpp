@@ -53,6 +53,7 @@ Snapshot sample() {
   s.faults.modbus_bad_frames = 0x00020003;
   s.faults.modbus_slow_readers = 4;
   s.faults.modbus_accept_failures = 5;
+  s.faults.modbus_idle_closed = 0x00030004;
   return s;
 }
 
@@ -81,8 +82,8 @@ TEST(IoRegisterMap, VisionFaultCountersAfterTheWordOrder) {
   RegisterMap m;
   m.configure({});
   const Snapshot s = sample();
-  Rsp r = call(m, read(0x04, 20, 17), s);
-  ASSERT_EQ(r.b.size(), 2u + 34u);
+  Rsp r = call(m, read(0x04, 20, 20), s);
+  ASSERT_EQ(r.b.size(), 2u + 40u);
   EXPECT_EQ((r.reg(0) << 16) | r.reg(1), 2) << "20-21 TCP clients refused, as before";
   EXPECT_EQ(r.reg(2), 0) << "22 word order";
   EXPECT_EQ(r.reg(3), 0x0001);
@@ -95,6 +96,9 @@ TEST(IoRegisterMap, VisionFaultCountersAfterTheWordOrder) {
   EXPECT_EQ(r.reg(12), 0x0003) << "31-32 bad Modbus requests";
   EXPECT_EQ((r.reg(13) << 16) | r.reg(14), 4) << "33-34 Modbus TCP clients dropped for not reading";
   EXPECT_EQ((r.reg(15) << 16) | r.reg(16), 5) << "35-36 Modbus TCP accept failures";
+  EXPECT_EQ(r.reg(17), 0x0003);
+  EXPECT_EQ(r.reg(18), 0x0004) << "37-38 Modbus TCP clients disconnected for idleness";
+  EXPECT_EQ(r.reg(19), 0) << "39 reserved";
 }
 
 TEST(IoRegisterMap, LinesZonesTracksAndLowWordFirst) {
