@@ -25,6 +25,12 @@ for s in "$src"/board/host-sim/scenarios/*.ini; do
   range=$(awk -F' *= *' '$1=="focal_px"{f=$2} $1=="baseline_mm"{b=$2} END{printf "%d", f*b/2}' "$tmp/$name/calib.ini")
   "$hc" eval "$tmp/$name" --board "$src/board/host-sim" --max-range-mm "$range" --json "$tmp/$name.rated.json" \
     >/dev/null 2>&1 || { echo "accuracy: eval $name --max-range-mm failed"; status=1; }
+  # The tracker and counter alone (eval --oracle): the truth people as candidates, exact and with
+  # the measured noise of real candidates (0.06 px of disparity, 0.5 px of image position).
+  for o in 0 0.06,0.5; do
+    "$hc" eval "$tmp/$name" --board "$src/board/host-sim" --oracle "$o" --json "$tmp/$name.oracle_$o.json" \
+      >/dev/null 2>&1 || { echo "accuracy: eval $name --oracle $o failed"; status=1; }
+  done
   for shadow in true false; do
     if ! "$hc" eval "$tmp/$name" --board "$src/board/host-sim" --set vision.shadow.enabled=$shadow \
          --json "$tmp/$name.$shadow.json" >"$tmp/$name.$shadow.txt" 2>&1; then
@@ -65,7 +71,18 @@ for f in sorted(glob.glob(os.path.join(sys.argv[1], "*.true.json"))):
         why[k] = why.get(k, 0) + v
 if gt and why:
     print(f"MOTA losses, shadow true, share of {gt} truth person-frames: " +
-          ", ".join(f"{k} {100 * v / gt:.1f}%" for k, v in why.items()))
+          ", ".join(f"{k} {100 * v / gt:.1f}%" for k, v in why.items()))# The same scenarios with the tracker and counter fed the truth people (eval --oracle): how much of
+# the error above is theirs, and how much the vision front end's.
+for o, what in (("0", "exact"), ("0.06,0.5", "with noise 0.06 px disparity, 0.5 px position")):
+    err = n = 0; m = []; sw = 0
+    for f in sorted(glob.glob(os.path.join(sys.argv[1], f"*.oracle_{o}.json"))):
+        j = json.load(open(f)); m.append(j["mota"]); sw += j["id_switches"]
+        for l in j["lines"]:
+            err += abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"])
+            n += l["truth_in"] + l["truth_out"]
+    if m:
+        print(f"tracker and counter alone on the truth people ({what}): |counted - countable| = {err} of {n}, "
+              f"mean MOTA {sum(m)/len(m):.3f}, ID switches {sw}")
 PY
 
 # Held out: every scenario rendered again with two other seeds (the scenario's seed + 1000 and + 2000):
