@@ -59,10 +59,10 @@ int oracle_candidates(const std::vector<const drivers::TruthTrack*>& people, con
     std::int32_t tx = 0, tz = 0;  // the box's top row at the candidate's depth (the head)
     fw::measure_point_q8(geo, m.u_q4, t.bbox_y * 16, m.d_q8, tx, m.top_y_mm, tz);
     m.n_px = static_cast<std::int32_t>(shown);
-    m.min_u = static_cast<std::int16_t>(std::max(0, t.bbox_x));
-    m.min_v = static_cast<std::int16_t>(std::max(0, t.bbox_y));
-    m.max_u = static_cast<std::int16_t>(std::min(iw - 1, t.bbox_x + t.bbox_w - 1));
-    m.max_v = static_cast<std::int16_t>(std::min(ih - 1, t.bbox_y + t.bbox_h - 1));
+    m.min_u = static_cast<std::int16_t>(std::clamp(t.bbox_x, 0, iw - 1));
+    m.min_v = static_cast<std::int16_t>(std::clamp(t.bbox_y, 0, ih - 1));
+    m.max_u = static_cast<std::int16_t>(std::clamp(t.bbox_x + t.bbox_w - 1, 0, iw - 1));
+    m.max_v = static_cast<std::int16_t>(std::clamp(t.bbox_y + t.bbox_h - 1, 0, ih - 1));
     ++n;
   }
   return n;

@@ -182,6 +182,14 @@ bool read_truth_tracks(const std::string& dir, std::vector<TruthTrack>& out, std
       why = "malformed number";
       return false;
     }
+    // Boxes and ids within what an image and the id images can hold (the scorers add box origin and
+    // size in int): a bigger one is a broken file, not a person.
+    constexpr long long kMaxBox = 1000000;
+    if (fr > 0xFFFFFFFFLL || id < 0 || id > 0x7FFFFFFFLL || bx < -kMaxBox || bx > kMaxBox || by < -kMaxBox ||
+        by > kMaxBox || bw < 0 || bw > kMaxBox || bh < 0 || bh > kMaxBox) {
+      why = "frame, id or box out of range";
+      return false;
+    }
     t.frame = static_cast<std::uint32_t>(fr);
     t.id = static_cast<std::int32_t>(id);
     t.bbox_x = static_cast<std::int32_t>(bx);

@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <string>
+#include <unistd.h>
 #include <vector>
 
 #include "commands/oracle_candidates.hpp"
@@ -119,6 +123,36 @@ TEST(EvalOracle, ArgumentIsOneOrTwoNonNegativeNumbers) {
     OracleParams o;
     EXPECT_FALSE(parse_oracle_arg(bad, o)) << bad;
   }
+}
+
+// A truth file with a box no image can hold is refused with its file and line, and the oracle with it.
+TEST(EvalOracle, ABrokenTruthBoxIsAnErrorWithFileAndLine) {
+  const std::string dir = std::filesystem::temp_directory_path() / ("hc_oracle_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir + "/truth");
+  const auto write = [&](const char* row) {
+    std::FILE* f = std::fopen((dir + "/truth/tracks.csv").c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "%s\n%s\n", drivers::kTracksHeader, row);
+    std::fclose(f);
+  };
+  std::vector<drivers::TruthTrack> rows;
+  std::string err;
+  write("0,1,0,0,5000,80,60,75,45,10,30");
+  EXPECT_TRUE(drivers::read_truth_tracks(dir, rows, err)) << err;
+  for (const char* bad : {"0,1,0,0,5000,80,60,75,45,99999999999,30", "0,1,0,0,5000,80,60,-2147483640,45,10,30",
+                          "0,-3,0,0,5000,80,60,75,45,10,30", "0,1,0,0,5000,80,60,75,45,10,-1"}) {
+    write(bad);
+    err.clear();
+    EXPECT_FALSE(drivers::read_truth_tracks(dir, rows, err)) << bad;
+    EXPECT_NE(err.find("tracks.csv:2"), std::string::npos) << err;
+    EXPECT_NE(err.find("out of range"), std::string::npos) << err;
+    ReplayOptions o;
+    o.dir = dir;
+    err.clear();
+    EXPECT_FALSE(use_oracle_candidates(o, OracleParams{}, err));
+    EXPECT_FALSE(o.candidates) << "no candidate source on a refused truth";
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // The pipeline takes the given candidates in place of its own: on blank frames (no vision
