@@ -30,8 +30,7 @@ class PipelineImpl {
   Region regions[hc::cap::kMaxRegions];
   Measurement meas[hc::cap::kMaxMeasurements];
   int n_regions = 0, n_merged = 0, n_meas = 0;
-  Measurement override_meas[hc::cap::kMaxMeasurements];
-  int n_override = -1;  // >= 0: the next step() uses override_meas (override_measurements)
+  int n_override = -1;  // >= 0: the next step() uses meas[0..n_override) as given (override_measurements)
   std::uint32_t override_dropped = 0;
 };
 
@@ -136,6 +135,7 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
                      in.right.channels == p.cfg.channels;
 
   const std::uint64_t t0 = now();
+  const bool overridden = p.n_override >= 0;
   p.n_regions = p.n_merged = p.n_meas = 0;
   if (ok_in) {
     p.bg_left.apply(in.left, p.mask_left.view());
@@ -144,7 +144,6 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
   const std::uint64_t t1 = now();
   out.background_learning = p.bg_left.learning() || p.bg_right.learning();
   out.foreground_px = ok_in ? p.bg_left.foreground_px() : 0;
-  const bool overridden = p.n_override >= 0;
   const bool vision = ok_in && !out.background_learning && !overridden;
   if (vision) {
     p.shadow_left.apply(in.left, p.bg_left.background(), p.mask_left.view());
@@ -196,7 +195,6 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
   if (overridden) {
     if (ok_in && !out.background_learning) {
       p.n_meas = p.n_override;
-      for (int i = 0; i < p.n_meas; ++i) p.meas[i] = p.override_meas[i];
       out.dropped_measurements = p.override_dropped;
     }
     p.n_override = -1;
@@ -288,7 +286,7 @@ void Pipeline::override_measurements(const Measurement* m, int n) {
   }
   p.n_override = std::min(n, hc::cap::kMaxMeasurements);
   p.override_dropped = static_cast<std::uint32_t>(n - p.n_override);
-  for (int i = 0; i < p.n_override; ++i) p.override_meas[i] = m[i];
+  for (int i = 0; i < p.n_override; ++i) p.meas[i] = m[i];  // step() skips the stages that would write them
 }
 
 void Pipeline::reset_tracks() {
