@@ -332,8 +332,8 @@ void ModbusServer::tcp_loop() {
           drop(c);
         }
       } else if (idle_us != 0 && now - c.last_us > idle_us) {
+        stats_.idle_closed.fetch_add(1);  // counted before the close, so a client that sees it can read it
         drop(c);
-        stats_.idle_closed.fetch_add(1);
       }
     }
   }
