@@ -243,7 +243,7 @@ void Appliance::publish(std::uint64_t now_us) {
   for (int i = 0; i < hc::cap::kMaxZones; ++i) s.zone_occupancy[i] = out_.zone_occupancy[i];
   s.n_tracks = 0;
   for (int i = 0; i < out_.n_tracks; ++i) {
-    if (out_.tracks[i].confirmed) s.tracks[s.n_tracks++] = out_.tracks[i];
+    if (out_.tracks[i].reported) s.tracks[s.n_tracks++] = out_.tracks[i];
   }
   s.faults = faults_;
   s.peak_rss_kb = peak_rss_kb();

@@ -30,7 +30,8 @@ static const char kEvalHelp[] =
     "                                         countable crossings: made at or after the scored start by a\n"
     "                                         person whose centre of gravity was in the image for the\n"
     "                                         track's birth hits before it (all crossings are listed too)\n"
-    "  MOTA, IDF1, ID switches                confirmed tracks vs visible truth people, matched per\n"
+    "  MOTA, IDF1, ID switches                reported tracks (confirmed, measured within the last\n"
+    "                                         vision.track.report_misses frames) vs visible truth people, matched per\n"
     "                                         frame by 3D distance <= --match-mm (default 500) as CLEAR\n"
     "                                         MOT does: a pair made before is kept while within reach,\n"
     "                                         the rest by minimum total distance\n"
@@ -152,7 +153,7 @@ int cmd_eval(int argc, char** argv) {
         auto& hv = hyp_by_frame[frame];
         for (int i = 0; i < out.n_tracks; ++i) {
           const fw::TrackReport& t = out.tracks[i];
-          if (t.confirmed) hv.push_back({t.id, double(t.pos.x_mm), double(t.pos.y_mm), double(t.pos.z_mm)});
+          if (t.reported) hv.push_back({t.id, double(t.pos.x_mm), double(t.pos.y_mm), double(t.pos.z_mm)});
         }
         const fw::Measurement* ms = nullptr;
         const int nm = pipe.measurements(&ms);

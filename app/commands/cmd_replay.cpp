@@ -29,7 +29,8 @@ static const char kReplayHelp[] =
     "DIR/site.conf (count lines and zones; --no-site skips it), then --config, then each --set.\n"
     "Camera geometry always comes from DIR/calib.ini.\n"
     "\n"
-    "  --tracks OUT.csv  confirmed tracks per frame: frame,id,x_mm,y_mm,z_mm,u,v,d (d in px)\n"
+    "  --tracks OUT.csv  reported tracks per frame: frame,id,x_mm,y_mm,z_mm,u,v,d (d in px); confirmed\n"
+    "                    and measured within the last vision.track.report_misses frames\n"
     "  --counts OUT.json {\"frames\":N,\"lines\":[{\"name\",\"in\",\"out\"}],\"zones\":[{\"name\",\"occupancy_max\"}]}\n"
     "  --events OUT.csv  crossings: frame,id,line,direction (the format of truth/events.csv)\n"
     "                    Counts and events are what the appliance publishes by the last frame: a\n"
@@ -244,12 +245,13 @@ int cmd_replay(int argc, char** argv) {
                          m[i].x_mm, m[i].y_mm, m[i].z_mm, m[i].width_mm, m[i].height_mm, m[i].n_px, m[i].u_q4 / 16.0,
                          m[i].v_q4 / 16.0, m[i].d_q8 / 256.0, m[i].min_u, m[i].max_u, m[i].min_v, m[i].max_v);
           for (int i = 0; i < out.n_tracks; ++i)
-            std::fprintf(stderr, "  track %u%s x,y,z %d,%d,%d\n", out.tracks[i].id, out.tracks[i].confirmed ? "" : "?",
-                         out.tracks[i].pos.x_mm, out.tracks[i].pos.y_mm, out.tracks[i].pos.z_mm);
+            std::fprintf(stderr, "  track %u%s x,y,z %d,%d,%d%s\n", out.tracks[i].id, out.tracks[i].confirmed ? "" : "?",
+                         out.tracks[i].pos.x_mm, out.tracks[i].pos.y_mm, out.tracks[i].pos.z_mm,
+                         out.tracks[i].confirmed && !out.tracks[i].reported ? " (coasting, not reported)" : "");
         }
         for (int i = 0; tracks && i < out.n_tracks; ++i) {
           const fw::TrackReport& t = out.tracks[i];
-          if (!t.confirmed) continue;
+          if (!t.reported) continue;
           std::fprintf(tracks, "%u,%u,%d,%d,%d,%d,%d,%.4f\n", frame, t.id, t.pos.x_mm, t.pos.y_mm, t.pos.z_mm, t.u_px,
                        t.v_px, t.disparity_q4 / 16.0);
         }

@@ -77,6 +77,8 @@ static const KeyDesc kTrackingKeys[] = {
      "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},
     {"vision.track.coast_on_floor", KeyType::boolean, "true", 0, 0, nullptr,
      "a track predicted only (no measurement this frame) loses the up-down part of its velocity, along the floor plane of the first count line: people walk on the floor"},
+    {"vision.track.report_misses", KeyType::integer, "5", 0, 1000, nullptr,
+     "a confirmed track predicted only (no measurement) for more frames than this is still tracked, counts crossings and stays in people tracked and zone occupancy, but its position is not reported (Modbus track rows, replay --tracks, eval), frames"},
     {"vision.count.confirm_frames", KeyType::integer, "1", 1, 255, nullptr,
      "a crossing is counted once the track has been measured past the line's band on the new side on this many frames (the crossing frame is the first); coming back first counts nothing, frames"},
     {"vision.count.pickup_speed_mm_s", KeyType::integer, "300", 0, 10000, nullptr,
@@ -183,6 +185,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   out.track.colour_sigma = as_int(cfg, "vision.track.colour_sigma");
   out.track.coast_on_floor = cfg.get_bool("vision.track.coast_on_floor");
   out.count_confirm_frames = as_int(cfg, "vision.count.confirm_frames");
+  out.report_misses = as_int(cfg, "vision.track.report_misses");
   out.count_pickup_speed_mm_s = as_int(cfg, "vision.count.pickup_speed_mm_s");
   return true;
 }

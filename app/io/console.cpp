@@ -274,7 +274,7 @@ void Console::cmd_counts() {
 
 void Console::cmd_tracks() {
   const Snapshot s = app_.snapshot();
-  outf("%u confirmed track(s), %u people\n", s.n_tracks, s.people_tracked);
+  outf("%u track(s) reported, %u people tracked\n", s.n_tracks, s.people_tracked);
   for (int i = 0; i < s.n_tracks; ++i) {
     const fw::TrackReport& t = s.tracks[i];
     outf("  id=%u x_mm=%d y_mm=%d z_mm=%d height_mm=%d\n", t.id, t.pos.x_mm, t.pos.y_mm, t.pos.z_mm, t.height_mm);

@@ -217,7 +217,9 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     r.v_px = static_cast<std::int16_t>(uvd.v.round_int());
     r.disparity_q4 = static_cast<std::int32_t>(uvd.d.raw >> (Q24::kFracBits - 4));
     r.confirmed = t.confirmed;
+    r.misses = t.misses;
     if (!t.confirmed) continue;
+    r.reported = t.misses <= p.cfg.report_misses;
     ++out.people_tracked;
     Counter::Crossing cr[hc::cap::kMaxLines];
     const Vec3Mm vel_q4{static_cast<std::int32_t>(t.ekf.x[1].raw >> (Q24::kFracBits - 4)),

@@ -68,7 +68,7 @@ try:
         (b"help\r", "config set KEY VALUE"),
         (b"status\r", "status bits 0x"),
         (b"counts\r", "line 0 door in="),
-        (b"tracks\r", "confirmed track(s)"),
+        (b"tracks\r", "track(s) reported"),
         (b"config show\r", "console.pin = 7531"),
         (b"log\r", "started: camera"),
         (b"version\r", "Modbus map 1"),

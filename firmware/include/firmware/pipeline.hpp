@@ -42,6 +42,7 @@ struct PipelineConfig {
   TrackParams track;
   int count_confirm_frames = 1;  // Counter::init's confirm_frames
   int count_pickup_speed_mm_s = 300;  // Counter::init's pickup speed (0 = off), mm/s
+  int report_misses = 5;              // TrackReport::reported: at most this many frames predicted only
 };
 
 struct FrameIn {
@@ -57,6 +58,13 @@ struct TrackReport {
   std::int16_t u_px = 0, v_px = 0;  // projected centre of gravity
   std::int32_t disparity_q4 = 0;
   bool confirmed = false;
+  std::int32_t misses = 0;        // frames predicted only since its last measurement (0: measured now)
+  // Confirmed and measured within the last PipelineConfig::report_misses frames: the positions the
+  // appliance publishes (the Modbus track rows, replay --tracks, eval's MOTA). A track predicted only
+  // for longer is still tracked, counts crossings and stays in people_tracked and zone occupancy (a
+  // person hidden for a moment is still there), but its position is not shown: it is a guess, after
+  // a few frames more often off by over 0.5 m than not.
+  bool reported = false;
 };
 
 enum class Direction : std::uint8_t { in = 0, out = 1 };
@@ -77,7 +85,7 @@ struct PipelineOutput {
   std::uint32_t frame = 0;            // frames processed since init
   int n_tracks = 0;                   // rows used in `tracks` (confirmed and tentative)
   TrackReport tracks[hc::cap::kMaxTracks];
-  int people_tracked = 0;             // confirmed tracks
+  int people_tracked = 0;             // confirmed tracks, reported or not (zones count them all too)
   int n_events = 0;                   // crossings in this frame; never more than kMaxEventsPerFrame
   CrossingEvent events[kMaxEventsPerFrame];
   int n_zones = 0;

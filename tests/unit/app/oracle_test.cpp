@@ -212,5 +212,62 @@ TEST(EvalOracle, ThePipelineTracksOverriddenCandidatesOnFramesWithNothingInThem)
   EXPECT_EQ(out->dropped_measurements, 3u);
 }
 
+// A person unseen for a while (no candidate: hidden) keeps their track, which stays in the people
+// tracked and counts, but its position is published only for report_misses frames.
+TEST(EvalOracle, ATrackUnseenForLongerThanReportMissesIsTrackedButNotReported) {
+  fw::PipelineConfig c;
+  c.width = kW;
+  c.height = kH;
+  c.channels = 1;
+  c.focal_px = kFocal;
+  c.cx_px = kW / 2.0;
+  c.cy_px = kH / 2.0;
+  c.baseline_mm = kBase;
+  c.fps = 30;
+  c.max_disparity = 32;
+  ASSERT_EQ(c.report_misses, 5);
+  auto pipe = std::make_unique<fw::Pipeline>();
+  ASSERT_EQ(pipe->init(c), fw::PipelineStatus::ok);
+  std::vector<std::uint8_t> grey(static_cast<std::size_t>(kW) * kH, 128);
+  const fw::FrameIn in{{grey.data(), kW, kH, kW, 1}, {grey.data(), kW, kH, kW, 1}, 0};
+  auto out = std::make_unique<fw::PipelineOutput>();
+  for (int f = 0; f < 1000; ++f) {
+    pipe->step(in, *out);
+    if (!out->background_learning) break;
+  }
+  ASSERT_FALSE(out->background_learning);
+  const fw::StereoGeometry g = geo();
+  const auto seen = [&](int f) {  // the person walks toward the camera, 30 mm a frame
+    const drivers::TruthTrack p = person(1, 200, 300, 6000 - 30.0 * f);
+    fw::Measurement m[1];
+    ASSERT_EQ(oracle_candidates({&p}, nullptr, kW, kH, g, kFocal, kBase, OracleParams{}, static_cast<std::uint32_t>(f), m, 1), 1);
+    pipe->override_measurements(m, 1);
+    pipe->step(in, *out);
+  };
+  const auto reported = [&]() {
+    int n = 0;
+    for (int i = 0; i < out->n_tracks; ++i) n += out->tracks[i].reported;
+    return n;
+  };
+  int f = 0;
+  for (; f < 10; ++f) seen(f);
+  ASSERT_EQ(out->people_tracked, 1);
+  ASSERT_EQ(reported(), 1);
+  const std::uint32_t id = out->tracks[0].id;
+  for (int miss = 1; miss <= 8; ++f, ++miss) {  // hidden: no candidate at all
+    fw::Measurement none[1];
+    pipe->override_measurements(none, 0);
+    pipe->step(in, *out);
+    ASSERT_EQ(out->people_tracked, 1) << "still tracked after " << miss << " frames unseen";
+    ASSERT_EQ(out->n_tracks, 1);
+    EXPECT_EQ(out->tracks[0].misses, miss);
+    EXPECT_EQ(out->tracks[0].reported, miss <= 5) << miss << " frames unseen";
+  }
+  seen(f);  // seen again where they walked on to: the same track, reported again
+  ASSERT_EQ(reported(), 1);
+  EXPECT_EQ(out->tracks[0].id, id);
+  EXPECT_EQ(out->tracks[0].misses, 0);
+}
+
 }  // namespace
 }  // namespace hc::app

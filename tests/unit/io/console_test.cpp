@@ -55,7 +55,7 @@ TEST(IoConsole, EveryCommandAnswers) {
   EXPECT_TRUE(has(r.run("status\n"), "frames=3"));
   const std::string counts = r.run("counts\n");
   EXPECT_TRUE(has(counts, "no count lines configured") || has(counts, " in=")) << counts;
-  EXPECT_TRUE(has(r.run("tracks\n"), "confirmed track(s)"));
+  EXPECT_TRUE(has(r.run("tracks\n"), "track(s) reported"));
   EXPECT_TRUE(has(r.run("config show\n"), "board.name = host-sim"));
   EXPECT_TRUE(has(r.run("log\n"), "started: camera fake"));
   EXPECT_TRUE(has(r.run("version\n"), "Modbus map 1"));
