@@ -155,9 +155,8 @@ TEST(EvalOracle, ABrokenTruthBoxIsAnErrorWithFileAndLine) {
   std::filesystem::remove_all(dir);
 }
 
-// The pipeline takes the given candidates in place of its own: on blank frames (no vision
-// candidate at all) a person walking toward the camera is tracked and confirmed from them.
-TEST(EvalOracle, ThePipelineTracksOverriddenCandidatesOnFramesWithNothingInThem) {
+// A grey-image pipeline of the camera above, and its blank frame.
+fw::PipelineConfig blank_config() {
   fw::PipelineConfig c;
   c.width = kW;
   c.height = kH;
@@ -168,6 +167,13 @@ TEST(EvalOracle, ThePipelineTracksOverriddenCandidatesOnFramesWithNothingInThem)
   c.baseline_mm = kBase;
   c.fps = 30;
   c.max_disparity = 32;
+  return c;
+}
+
+// The pipeline takes the given candidates in place of its own: on blank frames (no vision
+// candidate at all) a person walking toward the camera is tracked and confirmed from them.
+TEST(EvalOracle, ThePipelineTracksOverriddenCandidatesOnFramesWithNothingInThem) {
+  const fw::PipelineConfig c = blank_config();
   auto pipe = std::make_unique<fw::Pipeline>();
   ASSERT_EQ(pipe->init(c), fw::PipelineStatus::ok);
   std::vector<std::uint8_t> grey(static_cast<std::size_t>(kW) * kH, 128);
@@ -215,16 +221,7 @@ TEST(EvalOracle, ThePipelineTracksOverriddenCandidatesOnFramesWithNothingInThem)
 // A person unseen for a while (no candidate: hidden) keeps their track, which stays in the people
 // tracked and counts, but its position is published only for report_misses frames.
 TEST(EvalOracle, ATrackUnseenForLongerThanReportMissesIsTrackedButNotReported) {
-  fw::PipelineConfig c;
-  c.width = kW;
-  c.height = kH;
-  c.channels = 1;
-  c.focal_px = kFocal;
-  c.cx_px = kW / 2.0;
-  c.cy_px = kH / 2.0;
-  c.baseline_mm = kBase;
-  c.fps = 30;
-  c.max_disparity = 32;
+  const fw::PipelineConfig c = blank_config();
   ASSERT_EQ(c.report_misses, 5);
   auto pipe = std::make_unique<fw::Pipeline>();
   ASSERT_EQ(pipe->init(c), fw::PipelineStatus::ok);
