@@ -73,13 +73,18 @@ class IoModbusTcp : public ::testing::Test {
   void SetUp() override {
     map_.configure({});
     std::string err;
-    for (int attempt = 0; attempt < 10 && port_ < 0; ++attempt) {
-      TcpServerConfig cfg;
-      cfg.bind = "127.0.0.1";
-      cfg.port = free_port();
-      if (cfg.port > 0 && server_.start_tcp(cfg, err)) port_ = cfg.port;
-    }
+    port_ = start_on_free_port(server_, TcpServerConfig{}, err);
     ASSERT_GT(port_, 0) << err;
+  }
+  // Starts `server` on loopback at a free port (a few tries: another process may take the port
+  // first); the port, or -1 with err set.
+  static int start_on_free_port(ModbusServer& server, TcpServerConfig cfg, std::string& err) {
+    cfg.bind = "127.0.0.1";
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      cfg.port = free_port();
+      if (cfg.port > 0 && server.start_tcp(cfg, err)) return cfg.port;
+    }
+    return -1;
   }
   void TearDown() override { server_.stop(); }
 
@@ -406,14 +411,9 @@ TEST_F(IoModbusTcp, PipelinedRequestsAreAnsweredInOrderWithTheirTransactionIds) 
 TEST_F(IoModbusTcp, AnIdleClientIsDisconnectedAndCounted) {
   ModbusServer idle_server{map_, src_};
   TcpServerConfig cfg;
-  cfg.bind = "127.0.0.1";
   cfg.idle_timeout_s = 1;
   std::string err;
-  int port = -1;
-  for (int attempt = 0; attempt < 10 && port < 0; ++attempt) {
-    cfg.port = free_port();
-    if (cfg.port > 0 && idle_server.start_tcp(cfg, err)) port = cfg.port;
-  }
+  const int port = start_on_free_port(idle_server, cfg, err);
   ASSERT_GT(port, 0) << err;
   const int fd = connect_to(port);
   ASSERT_GE(fd, 0);
