@@ -23,7 +23,7 @@ struct TrackParams {
                                  // across a count line counts a crossing nobody made)
   int tentative_misses = 2;      // a tentative track is dropped after this many misses
   int accel_sigma_mm_s2 = 3000;  // process noise: random acceleration of a walking person, mm/s^2
-  int meas_sigma_uv_q4 = 48;     // measurement noise of the region centre u, v, 1/16 px (3 px at 640x480)
+  int meas_sigma_uv_q4 = 48;     // measurement noise of the region centre u, v, 1/16 px (3 px, chosen at 640x480)
   int meas_sigma_d_q4 = 4;       // measurement noise of the mean disparity, 1/16 px
   int init_speed_sigma_mm_s = 1500;  // velocity uncertainty of a new track, mm/s
   int min_z_mm = 300;            // nearest valid distance from the camera
