@@ -82,7 +82,7 @@ static const KeyDesc kTrackingKeys[] = {
     {"vision.count.confirm_frames", KeyType::integer, "1", 1, 255, nullptr,
      "a crossing is counted once the track has been measured past the line's band on the new side on this many frames (the crossing frame is the first); coming back first counts nothing, frames"},
     {"vision.count.pickup_speed_mm_s", KeyType::integer, "300", 0, 10000, nullptr,
-     "a track first seen inside a line's band while walking across the line at least this fast takes the side it walks away from (it is crossing), not the side it is on; 0 = off, mm/s"},
+     "a track first seen inside a line's band while walking across the line at least this fast takes the side it walks away from (it is crossing), not the side it is on; walking along the line (over 60 deg from its normal) at least this fast, no side (where it came from is unknown); 0 = off, mm/s"},
     {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
      "nearest valid distance from the camera; tracks predicted closer are dropped, mm"},
 };

@@ -13,6 +13,28 @@ hc="$build/headcount"
 src=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# Event-level count errors of one render (shadow detection on), by cause (count_errors.py; docs/accuracy.md).
+count_causes() {  # RENDER_DIR EVAL_JSON OUT_TXT
+  local from
+  from=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["scored_from"])' "$2") &&
+    "$hc" replay "$1" --board "$src/board/host-sim" --events "$3.ev.csv" --tracks "$3.tr.csv" >/dev/null 2>&1 &&
+    python3 "$src/ci/bench.d/count_errors.py" "$1" "$3.ev.csv" "$3.tr.csv" --from "$from" >"$3" ||
+    { echo "accuracy: count causes of $1 failed"; status=1; }
+}
+sum_causes() {  # WHAT FILES...: the "count errors by cause" lines summed
+  local what=$1; shift
+  python3 - "$what" "$@" <<'PY'
+import re, sys, collections
+tot = collections.Counter()
+for f in sys.argv[2:]:
+    for line in open(f):
+        if "count errors by cause:" in line:
+            for k, v in re.findall(r"(\w+/\w+) (\d+)", line):
+                tot[k] += int(v)
+print(f"{sys.argv[1]}: count errors by cause, summed over {len(sys.argv) - 2} renders: " +
+      ", ".join(f"{k} {v}" for k, v in tot.items()))
+PY
+}
 printf '%-16s %-7s %-28s %6s %6s %7s %8s %8s %8s %9s %9s\n' scenario shadow "count acc (min line/dir)" MOTA IDF1 "IDSW/100" "err@5m%" "shadowF" "shdw>fg%" "MOTA<=2px" "5m,whole"
 status=0
 for s in "$src"/board/host-sim/scenarios/*.ini; do
@@ -37,6 +59,7 @@ for s in "$src"/board/host-sim/scenarios/*.ini; do
       echo "accuracy: eval $name failed: $(tail -1 "$tmp/$name.$shadow.txt")"; status=1; continue
     fi
     rated="$tmp/$name.rated.json"; [ "$shadow" = true ] || rated=""
+    [ "$shadow" = true ] && count_causes "$tmp/$name" "$tmp/$name.true.json" "$tmp/$name.causes.txt"
     python3 - "$tmp/$name.$shadow.json" "$name" "$shadow" "$rated" "$range" <<'PY'
 import json, os, sys
 j = json.load(open(sys.argv[1]))
@@ -84,6 +107,8 @@ for o, what in (("0", "exact"), ("0.06,0.5", "with noise 0.06 px disparity, 0.5 
         print(f"tracker and counter alone on the truth people ({what}): |counted - countable| = {err} of {n}, "
               f"mean MOTA {sum(m)/len(m):.3f}, ID switches {sw}")
 PY
+grep -h -v 'by cause' "$tmp"/*.causes.txt 2>/dev/null
+sum_causes "shipped seeds" "$tmp"/*.causes.txt
 
 # Held out: every scenario rendered again with two other seeds (the scenario's seed + 1000 and + 2000):
 # the same crowd, routes and lighting, other people and timings. No setting was chosen on these
@@ -111,6 +136,7 @@ err = sum(abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"]) for l in
 n = sum(l["truth_in"] + l["truth_out"] for l in j["lines"])
 print(f"{sys.argv[2]:<16} {sys.argv[3]:>6} {f'{err}/{n}':<22} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f}")
 PY
+    count_causes "$out" "$out.held.json" "$out.causes.txt"
     rm -rf "$out"
   done
 done
@@ -125,4 +151,5 @@ for f in sorted(glob.glob(os.path.join(sys.argv[1], "held_*.held.json"))):
 if m:
     print(f"held out: {len(m)} renders, |counted - countable| = {err} of {n} countable crossings, mean MOTA {sum(m)/len(m):.4f}")
 PY
+sum_causes "held out" "$tmp"/held_*.causes.txt
 exit $status

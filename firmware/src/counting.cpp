@@ -128,8 +128,13 @@ int Counter::observe(int slot, std::uint32_t id, const Vec3Mm& pos, const Vec3Mm
           s.line[li].side = s_mm > 0 ? 1 : -1;
           if (pickup_speed_q4_ > 0 && vel_q4 != nullptr) {
             const std::int64_t vn_q4 = (g.nx_q16 * vel_q4->x_mm + g.ny_q16 * vel_q4->y_mm + g.nz_q16 * vel_q4->z_mm) >> 16;
+            const std::int64_t va_q4 = (vel_q4->x_mm * g.dx + vel_q4->y_mm * g.dy + vel_q4->z_mm * g.dz) / g.len_mm;
             if (vn_q4 >= pickup_speed_q4_) s.line[li].side = -1;
             else if (vn_q4 <= -pickup_speed_q4_) s.line[li].side = 1;
+            // Walking along the line inside the band (over 60 deg from its normal): it may have
+            // walked there since it came into view, so where it came from is unknown (side 0, as the
+            // truth has it for such a person): the first side it leaves the band on counts nothing.
+            else if (std::abs(va_q4) >= pickup_speed_q4_ && va_q4 * va_q4 > 3 * vn_q4 * vn_q4) s.line[li].side = 0;
           }
           s.line[li].picked_up_in_band = true;
           s.line[li].pickup_pos = pos;

@@ -71,7 +71,10 @@ class Counter {
   // pickup_speed_q4: a track first seen inside a band while walking across the line at least this
   // fast along the line's normal (mm per frame x 16) takes the side it walks away from, not the side
   // it is on: it is crossing (a person first tracked just past the line, e.g. right after the
-  // background has learned, is counted). Slower (standing, lingering): the side it is on. 0 = off.
+  // background has learned, is counted). Walking at least this fast along the line (over 60 deg
+  // from its normal): no side, since it may have walked inside the band since it came into view
+  // (the truth keeps no side for such a person); the first side it leaves the band on counts
+  // nothing. Slower (standing, lingering): the side it is on. 0 = off.
   [[nodiscard]] bool init(const CountLineDef* lines, int n_lines, const ZoneDef* zones, int n_zones,
                           int confirm_frames = 1, std::int32_t pickup_speed_q4 = 0);
   void reset();  // forget every track's sides (counts stay with the caller)

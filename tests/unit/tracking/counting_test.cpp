@@ -145,6 +145,46 @@ TEST(TrackCounting, ATrackPickedUpJustPastTheLineWhileWalkingAcrossItCounts) {
   EXPECT_FALSE(off->init(&l, 1, nullptr, 0, 1, -1));
 }
 
+// Walks one track through (x, z) positions, giving the counter the velocity between them.
+Totals walk_xz_with_velocity(Counter& c, std::uint32_t id, const std::vector<std::pair<int, int>>& xzs) {
+  Totals t;
+  for (std::size_t i = 0; i < xzs.size(); ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i == 0 ? 1 : i;  // the first: the next step
+    const Vec3Mm vel_q4{(xzs[b].first - xzs[a].first) * 16, 0, (xzs[b].second - xzs[a].second) * 16};
+    const auto [x, z] = xzs[i];
+    c.begin_frame();
+    Counter::Crossing cr[4];
+    const int n = c.observe(0, id, {x, 2000, z}, {x, 1300, z}, cr, 4, true, &vel_q4);
+    for (int k = 0; k < n; ++k) (cr[k].in ? t.in : t.out) += 1;
+    c.end_frame();
+  }
+  return t;
+}
+
+TEST(TrackCounting, ATrackPickedUpInsideTheBandWalkingAlongTheLineTakesNoSide) {
+  const CountLineDef l = door();
+  // First seen 150 mm on the "in" side, walking along the line at 100 mm per frame, then turning
+  // off it to the "out" side after 400 mm along and 500 mm across (within 60 deg of the normal).
+  // It may have walked inside the band since it came into view, as the truth sees such a person:
+  // no side yet, so the first side it leaves the band on counts nothing.
+  const std::vector<std::pair<int, int>> path = {{-800, 3850}, {-700, 3850}, {-600, 3850}, {-500, 3900}, {-450, 4100}, {-400, 4350}};
+  auto c = std::make_unique<Counter>();
+  ASSERT_TRUE(c->init(&l, 1, nullptr, 0, 1, 320));
+  Totals t = walk_xz_with_velocity(*c, 1, path);
+  EXPECT_EQ(t.in + t.out, 0);
+  // With the pickup rule off it takes the side it is on ("in") and counts an "out".
+  auto off = std::make_unique<Counter>();
+  ASSERT_TRUE(off->init(&l, 1, nullptr, 0, 1, 0));
+  t = walk_xz_with_velocity(*off, 1, path);
+  EXPECT_EQ(t.out, 1);
+  // Walking along slower than the pickup speed (10 mm per frame): the side it is on, as before.
+  t = walk_xz_with_velocity(*c, 2, {{-800, 3850}, {-790, 3850}, {-780, 3850}, {-700, 3950}, {-650, 4150}, {-600, 4350}});
+  EXPECT_EQ(t.out, 1);
+  // Along and across at 45 deg (walking across the line): the side it walks away from, as before.
+  t = walk_xz_with_velocity(*c, 3, {{-800, 3850}, {-750, 3900}, {-700, 3950}, {-650, 4000}, {-600, 4050}, {-550, 4100}, {-500, 4150}, {-450, 4200}, {-400, 4350}});
+  EXPECT_EQ(t.out, 1);
+}
+
 TEST(TrackCounting, LingeringAndUTurnInsideTheBandCountNothing) {
   const CountLineDef l = door();
   auto c = std::make_unique<Counter>();

@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""ci/bench.d/count_errors.py — which crossings a replay missed or added, and why (docs/accuracy.md).
+
+Usage: count_errors.py RENDER_DIR EVENTS.csv TRACKS.csv [--from FRAME] [--label NAME]
+
+RENDER_DIR is a `headcount sim` render (its truth/ and site.conf); EVENTS.csv and TRACKS.csv are
+`headcount replay RENDER_DIR --events ... --tracks ...`. Truth crossings (truth/events.csv) and
+counted ones are paired per line and direction: within 45 frames of each other, with the counting
+track within 1500 mm of the person at the counted frame, nearest first. Truth crossings before
+FROM (`headcount eval`'s scored_from, plus 3 frames: nobody is confirmed sooner) are not scored.
+Every unpaired crossing is printed with its cause:
+  miss/band        the person spent >= 20 of the 90 frames before it inside the line's band
+                   (|s| < hysteresis: walking along the line or lingering on it), where the side
+                   the counter keeps is decided by millimetres of depth noise
+  miss/no_track    no confirmed track within 1000 mm of the person then (hidden, merged, not found)
+  miss/own_track   the person's own track (the nearest track, and the person nearest to it) was
+                   there but did not count it (lag at the end, a side taken wrongly, a late birth)
+  miss/merged      the nearest track is nearer to another person: merged with a neighbour, or swapped
+  extra/band       a count by a track following (within 1000 mm) a person of the band case above
+  extra/person     a count by a track following a person who did not cross (duplicate, swap, noise)
+  extra/no_person  a count by a track with nobody within 1000 mm (a false track)
+The last line sums them ("count errors by cause"), the event-level view of |counted - countable|.
+"""
+import collections
+import csv
+import math
+import sys
+
+BAND_FRAMES, BAND_WINDOW = 20, 90
+PAIR_FRAMES, PAIR_MM, NEAR_MM = 45, 1500, 1000
+
+
+def read_site(path):
+    site = {}
+    for line in open(path):
+        if "=" in line and not line.lstrip().startswith("#"):
+            k, v = (x.strip() for x in line.split("=", 1))
+            site[k] = v
+    return site
+
+
+def line_geometry(site, name):
+    def vec(key):
+        return [float(x) for x in site[f"line.{name}.{key}"].split(",")]
+    p0, p1, w = vec("p0_mm"), vec("p1_mm"), vec("in_side_mm")
+    e = [p1[i] - p0[i] for i in range(3)]
+    r = [w[i] - p0[i] for i in range(3)]
+    k = sum(a * b for a, b in zip(r, e)) / sum(a * a for a in e)
+    n = [r[i] - k * e[i] for i in range(3)]
+    nn = math.sqrt(sum(a * a for a in n))
+    hyst = float(site.get(f"line.{name}.hysteresis_mm", 300))
+    return p0, [a / nn for a in n], hyst
+
+
+def main(argv):
+    if len(argv) < 4:
+        print(__doc__.strip().splitlines()[2], file=sys.stderr)
+        return 2
+    rd, ev_path, tr_path = argv[1:4]
+    opts = dict(zip(argv[4::2], argv[5::2]))
+    first = int(opts.get("--from", 0)) + 3
+    label = opts.get("--label", rd.rstrip("/").split("/")[-1])
+    truth = collections.defaultdict(dict)  # frame -> person -> xyz
+    for r in csv.DictReader(open(f"{rd}/truth/tracks.csv")):
+        truth[int(r["frame"])][int(r["id"])] = (float(r["x_mm"]), float(r["y_mm"]), float(r["z_mm"]))
+    ours = collections.defaultdict(dict)
+    for r in csv.DictReader(open(tr_path)):
+        ours[int(r["frame"])][int(r["id"])] = (float(r["x_mm"]), float(r["y_mm"]), float(r["z_mm"]))
+    t_ev = [(int(r["frame"]), int(r["id"]), r["line"], r["direction"]) for r in csv.DictReader(open(f"{rd}/truth/events.csv"))]
+    o_ev = [(int(r["frame"]), int(r["id"]), r["line"], r["direction"]) for r in csv.DictReader(open(ev_path))]
+    t_ev = [e for e in t_ev if e[0] >= first]
+    site = read_site(f"{rd}/site.conf")
+    geo = {}
+
+    def last_pos(table, who, f):  # where `who` was at f, or last seen up to 40 frames before
+        for g in range(f, f - 40, -1):
+            if who in table.get(g, {}):
+                return table[g][who]
+        return None
+
+    def band_frames(pid, line, f):
+        if line not in geo:
+            geo[line] = line_geometry(site, line)
+        p0, n, hyst = geo[line]
+        c = 0
+        for g in range(f - BAND_WINDOW, f + 1):
+            p = truth.get(g, {}).get(pid)
+            if p and abs(sum(n[i] * (p[i] - p0[i]) for i in range(3))) < hyst:
+                c += 1
+        return c
+
+    pairs = []
+    for i, (tf, pid, tl, td) in enumerate(t_ev):
+        for j, (of, tid, ol, od) in enumerate(o_ev):
+            if tl != ol or td != od or abs(of - tf) > PAIR_FRAMES:
+                continue
+            p, q = last_pos(truth, pid, of) or last_pos(truth, pid, tf), last_pos(ours, tid, of)
+            if p and q and math.dist(p, q) < PAIR_MM:
+                pairs.append((math.dist(p, q) + 20 * abs(of - tf), i, j))
+    pairs.sort()
+    free_t, free_o = set(range(len(t_ev))), set(range(len(o_ev)))
+    for _, i, j in pairs:
+        if i in free_t and j in free_o:
+            free_t.discard(i)
+            free_o.discard(j)
+    causes = collections.Counter()
+    for i in sorted(free_t):
+        tf, pid, line, d = t_ev[i]
+        p = last_pos(truth, pid, tf)
+        tracks = sorted((math.dist(p, q), tid) for tid, q in ours.get(tf, {}).items()) if p else []
+        near = tracks[0][0] if tracks else 1e9
+        if band_frames(pid, line, tf) >= BAND_FRAMES:
+            cause = "band"
+        elif near >= NEAR_MM:
+            cause = "no_track"
+        else:
+            q = ours[tf][tracks[0][1]]
+            owner = min((math.dist(q, o), other) for other, o in truth[tf].items())[1]
+            cause = "own_track" if owner == pid else "merged"
+
+        causes["miss/" + cause] += 1
+        print(f"{label} miss/{cause:<10} frame {tf:4d} person {pid:3d} {line}:{d}  nearest track {near:.0f} mm")
+    for j in sorted(free_o):
+        of, tid, line, d = o_ev[j]
+        q = last_pos(ours, tid, of)
+        near = sorted((math.dist(q, p), pid) for pid, p in truth.get(of, {}).items()) if q else []
+        if near and near[0][0] < NEAR_MM:
+            cause = "band" if band_frames(near[0][1], line, of) >= BAND_FRAMES else "person"
+        else:
+            cause = "no_person"
+        causes["extra/" + cause] += 1
+        who = f"person {near[0][1]} at {near[0][0]:.0f} mm" if near else "nobody"
+        print(f"{label} extra/{cause:<9} frame {of:4d} track {tid:3d} {line}:{d}  nearest {who}")
+    order = ["miss/band", "miss/no_track", "miss/own_track", "miss/merged", "extra/band", "extra/person", "extra/no_person"]
+    print(f"{label} count errors by cause: " + ", ".join(f"{k} {causes[k]}" for k in order) +
+          f" (truth {len(t_ev)}, counted {len(o_ev)})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
