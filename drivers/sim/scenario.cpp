@@ -129,6 +129,7 @@ bool apply(Scenario& sc, const std::string& key, const std::string& val, std::st
   if (key == "dwell_prob") return real(sc.dwell_prob, 0, 1);
   if (key == "dwell_s") return range(sc.dwell_min_s, sc.dwell_max_s, 0, 3600);
   if (key == "uturn_prob") return real(sc.uturn_prob, 0, 1);
+  if (key == "personal_space_mm") return real(sc.personal_space_mm, 0, 2000);
   if (key == "speed_mps") return range(sc.speed_min_mps, sc.speed_max_mps, 0.1, 5);
   if (key == "height_mm") return range(sc.height_min_mm, sc.height_max_mm, 800, 2200);
   if (key == "sun_elevation_deg") return real(sc.sun_elevation_deg, 15, 90);

@@ -54,6 +54,12 @@ struct Scenario {
   double dwell_prob = 0.1;
   double dwell_min_s = 2, dwell_max_s = 8;
   double uturn_prob = 0.05;
+  // People keep out of each other's way (floor distances between centres, same floor; R is this):
+  // behind someone walking the same way a step that would come closer than 2R is not taken (they
+  // follow); walking towards someone both step aside (50 mm per frame) from 3R; where paths cross,
+  // the one who arrived later waits rather than come closer than R; round someone standing, a
+  // sidestep. 0 = off: people walk through each other (as before 2026-12-22).
+  double personal_space_mm = 0;
   double speed_min_mps = 0.5, speed_max_mps = 2.0;
   double height_min_mm = 1000, height_max_mm = 2000;
   // light

@@ -143,6 +143,9 @@ class Scene {
   bool project(const double w[3], double origin_x_cam, double& u, double& v, double& z) const;
   std::uint64_t rnd();
   double uniform(double lo, double hi);
+  // The personal-space rule (Scenario::personal_space_mm) for p about to move to arc length new_s:
+  // false when p should wait (someone ahead walking the same way); may change p.lateral_mm (sidestep).
+  bool make_way(Person& p, double new_s);
 
   Scenario sc_;
   hal::CameraInfo info_;

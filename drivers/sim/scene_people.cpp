@@ -227,6 +227,41 @@ void Scene::reset() {
   view_[1].noise_offset = static_cast<std::uint32_t>(rnd());
 }
 
+bool Scene::make_way(Person& p, double new_s) {
+  const double R = sc_.personal_space_mm;
+  if (R <= 0) return true;
+  const Route& r = kRoutes[p.route];
+  double nx, ny, tx, ty;
+  person_point(r, new_s, p.lateral_mm, nx, ny, tx, ty);
+  const double hx = tx * p.dir, hy = ty * p.dir;  // heading
+  double push = 0;                                 // sidestep: + to the person's left
+  for (const auto& q : people_) {
+    if (!q.active || &q == &p || std::fabs(q.fz - p.fz) > 1000) continue;
+    const double dx_new = q.fx - nx, dy_new = q.fy - ny, dx_old = q.fx - p.fx, dy_old = q.fy - p.fy;
+    const double d_new = std::sqrt(dx_new * dx_new + dy_new * dy_new);
+    if (d_new >= 3 * R || d_new >= std::sqrt(dx_old * dx_old + dy_old * dy_old)) continue;  // far, or not closing in
+    const bool ahead = dx_old * hx + dy_old * hy > 0;
+    const bool standing = q.dwell_frames > 0;
+    const double cos_heading = q.hx * hx + q.hy * hy;
+    const double left = dx_old * -hy + dy_old * hx;  // > 0: q is on p's left
+    if (!standing && cos_heading > 0.5) {
+      if (ahead && d_new < 2 * R) return false;  // following: keep two personal spaces behind
+    } else if (!standing && cos_heading < -0.5) {
+      push += left > 0 ? -1 : 1;  // coming towards each other: both step aside early, within 3 spaces
+    } else if (d_new < R) {
+      if (!standing && p.id > q.id) return false;  // paths crossing: the later arrival gives way
+      push += left > 0 ? -1 : 1;                   // someone standing (or giving way to p): step round
+    }
+  }
+  if (push != 0) {
+    // Up to 50 mm per frame sideways; the person's left is the route's left when walking along it
+    // (dir +1), its right against it.
+    const double step = push > 0 ? 50.0 : -50.0, lim = r.spread_mm + 600;
+    p.lateral_mm = std::fmax(-lim, std::fmin(lim, p.lateral_mm + step * p.dir));
+  }
+  return true;
+}
+
 void Scene::step() {
   ++frame_;
   nevents_ = 0;
@@ -237,7 +272,12 @@ void Scene::step() {
       --p.dwell_frames;
     } else {
       const double before = p.s_mm;
-      p.s_mm += p.dir * p.speed_mmps * dt;
+      const double next = p.s_mm + p.dir * p.speed_mmps * dt;
+      if (!make_way(p, next)) {  // behind someone walking the same way: wait a frame
+        update_derived(p);
+        continue;
+      }
+      p.s_mm = next;
       p.phase += kPi * p.speed_mmps * dt / 700.0;  // one step every 700 mm
       auto passed = [&](double at) { return at >= 0 && ((before < at && p.s_mm >= at) || (before > at && p.s_mm <= at)); };
       if (passed(p.dwell_at_mm)) {

@@ -198,6 +198,46 @@ TEST(SimTruth, PeopleNeverJumpBetweenFloorHeights) {
   }
 }
 
+// Share of (person, frame) pairs, frames 60-600 of dense.ini, with someone else on the same floor
+// closer than 300 mm (centre to centre on the floor: bodies overlapping).
+double overlapping_share(double personal_space_mm) {
+  hc::drivers::sim::Scenario sc;
+  std::string err;
+  EXPECT_TRUE(hc::drivers::sim::load_scenario(std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/dense.ini", sc, err))
+      << err;
+  sc.personal_space_mm = personal_space_mm;
+  hc::drivers::sim::Scene scene;
+  EXPECT_TRUE(scene.init(sc, geometry_only(), 0, err)) << err;
+  long pairs = 0, close = 0;
+  for (int f = 0; f < 600; ++f) {
+    scene.step();
+    if (f < 60) continue;  // the initial people are placed at random, some on top of each other
+    for (int a = 0; a < hc::drivers::sim::kMaxPeople; ++a) {
+      const auto& p = scene.person(a);
+      if (!p.active) continue;
+      ++pairs;
+      for (int b = 0; b < hc::drivers::sim::kMaxPeople; ++b) {
+        const auto& q = scene.person(b);
+        if (b == a || !q.active || std::fabs(p.fz - q.fz) > 300) continue;
+        if (std::hypot(p.fx - q.fx, p.fy - q.fy) < 300) {
+          ++close;
+          break;
+        }
+      }
+    }
+  }
+  EXPECT_GT(pairs, 5000);
+  return pairs > 0 ? static_cast<double>(close) / static_cast<double>(pairs) : 1.0;
+}
+
+TEST(SimTruth, WithPersonalSpacePeopleDoNotWalkThroughEachOther) {
+  const double off = overlapping_share(0), on = overlapping_share(450);
+  std::printf("dense.ini: people overlapping someone (< 300 mm): %.2f %% without personal space, %.2f %% with 450 mm\n",
+              100 * off, 100 * on);
+  EXPECT_GT(off, 0.01);       // the crowd of dense.ini walks through itself without the rule
+  EXPECT_LT(on, 0.2 * off);   // and mostly keeps apart with it
+}
+
 TEST(SimTruth, ZoneOccupancyCountsPeopleWhoseCogIsInTheBox) {
   hc::drivers::sim::Scenario sc;
   std::string err;
