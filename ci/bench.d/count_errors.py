@@ -12,6 +12,10 @@ Every unpaired crossing is printed with its cause:
   miss/band        the person spent >= 20 of the 90 frames before it inside the line's band
                    (|s| < hysteresis: walking along the line or lingering on it), where the side
                    the counter keeps is decided by millimetres of depth noise
+  miss/overlap     in the 30 frames before it another person's centre came within 300 mm of the
+                   person's on the floor: the simulator let two bodies overlap (people walk
+                   through each other unless the scenario sets personal_space_mm), which no camera
+                   can split
   miss/no_track    no confirmed track within 1000 mm of the person then (hidden, merged, not found)
   miss/own_track   the person's own track (the nearest track, and the person nearest to it) was
                    there but did not count it (lag at the end, a side taken wrongly, a late birth)
@@ -27,6 +31,7 @@ import math
 import sys
 
 BAND_FRAMES, BAND_WINDOW = 20, 90
+OVERLAP_MM, OVERLAP_WINDOW = 300, 30
 PAIR_FRAMES, PAIR_MM, NEAR_MM = 45, 1500, 1000
 
 
@@ -89,6 +94,32 @@ def main(argv):
                 c += 1
         return c
 
+    def floor_normal():  # unit normal of the first line's floor plane (every floor is level)
+        name = next(k[5:-6] for k in site if k.startswith("line.") and k.endswith(".p0_mm"))
+        vec = lambda key: [float(x) for x in site[f"line.{name}.{key}"].split(",")]
+        p0, p1, w = vec("p0_mm"), vec("p1_mm"), vec("in_side_mm")
+        a = [p1[i] - p0[i] for i in range(3)]
+        b = [w[i] - p0[i] for i in range(3)]
+        n = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+        nn = math.sqrt(sum(x * x for x in n))
+        return [x / nn for x in n]
+    up = floor_normal()
+
+    def overlapped(pid, f):  # another person's centre within OVERLAP_MM on the floor, same floor
+        for g in range(f - OVERLAP_WINDOW, f + 1):
+            people = truth.get(g, {})
+            p = people.get(pid)
+            if not p:
+                continue
+            for other, q in people.items():
+                if other == pid:
+                    continue
+                d = [q[i] - p[i] for i in range(3)]
+                h = sum(d[i] * up[i] for i in range(3))
+                if abs(h) < 600 and math.sqrt(max(0.0, sum(x * x for x in d) - h * h)) < OVERLAP_MM:
+                    return True
+        return False
+
     pairs = []
     for i, (tf, pid, tl, td) in enumerate(t_ev):
         for j, (of, tid, ol, od) in enumerate(o_ev):
@@ -111,6 +142,8 @@ def main(argv):
         near = tracks[0][0] if tracks else 1e9
         if band_frames(pid, line, tf) >= BAND_FRAMES:
             cause = "band"
+        elif overlapped(pid, tf):
+            cause = "overlap"
         elif near >= NEAR_MM:
             cause = "no_track"
         else:
@@ -119,7 +152,8 @@ def main(argv):
             cause = "own_track" if owner == pid else "merged"
 
         causes["miss/" + cause] += 1
-        print(f"{label} miss/{cause:<10} frame {tf:4d} person {pid:3d} {line}:{d}  nearest track {near:.0f} mm")
+        where = f"{near:.0f} mm" if near < 1e9 else "none"
+        print(f"{label} miss/{cause:<10} frame {tf:4d} person {pid:3d} {line}:{d}  nearest track {where}")
     for j in sorted(free_o):
         of, tid, line, d = o_ev[j]
         q = last_pos(ours, tid, of)
@@ -131,7 +165,7 @@ def main(argv):
         causes["extra/" + cause] += 1
         who = f"person {near[0][1]} at {near[0][0]:.0f} mm" if near else "nobody"
         print(f"{label} extra/{cause:<9} frame {of:4d} track {tid:3d} {line}:{d}  nearest {who}")
-    order = ["miss/band", "miss/no_track", "miss/own_track", "miss/merged", "extra/band", "extra/person", "extra/no_person"]
+    order = ["miss/band", "miss/overlap", "miss/no_track", "miss/own_track", "miss/merged", "extra/band", "extra/person", "extra/no_person"]
     print(f"{label} count errors by cause: " + ", ".join(f"{k} {causes[k]}" for k in order) +
           f" (truth {len(t_ev)}, counted {len(o_ev)})")
     return 0

@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""tests/integration/test_count_errors.py — ci/bench.d/count_errors.py on a hand-made render: each cause found once.
+
+The render has one count line (the ground line of the shipped scenarios, camera frame) and these
+truth people, all walking across it toward the camera ("out") except where said:
+  1  crosses at frame 20, and track 1 follows it and counts it             -> paired, no error
+  2  crosses at frame 40 with no track anywhere near                       -> miss/no_track
+  3  crosses at frame 60; person 4 walks 200 mm beside it the whole time   -> miss/overlap
+  5  walks along the line 150 mm inside the band, then crosses at frame 140 -> miss/band
+  track 9 counts an "in" at frame 80 with nobody within 1 m               -> extra/no_person
+  track 6 counts an "out" at frame 100 following person 6, who does not cross -> extra/person
+"""
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+
+SRC = os.environ.get("HC_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+TOOL = os.path.join(SRC, "ci", "bench.d", "count_errors.py")
+
+# The ground line: p0, p1 and in_side (camera frame); its normal n in the floor points to in_side.
+P0, P1, IN_SIDE = (-1000, 2495, 10678), (5000, 2495, 10678), (2000, 1995, 11544)
+N = (0.0, -0.5, 0.866)  # unit normal toward in_side (p1 - p0 is along x)
+
+
+def at(x, s):
+    """Camera-frame point at x along the line and signed distance s (mm) from it, 900 mm up the floor."""
+    return (x, P0[1] + s * N[1] - 900 * 0.866, P0[2] + s * N[2] - 900 * 0.5)
+
+
+def main():
+    if not os.path.exists(TOOL):
+        print(f"SKIP: {TOOL} missing")
+        return 77
+    d = tempfile.mkdtemp(prefix="hc_ce_")
+    os.makedirs(f"{d}/r/truth")
+    with open(f"{d}/r/site.conf", "w") as f:
+        f.write("# test\n")
+        f.write(f"line.ground.p0_mm = {','.join(map(str, P0))}\n")
+        f.write(f"line.ground.p1_mm = {','.join(map(str, P1))}\n")
+        f.write(f"line.ground.in_side_mm = {','.join(map(str, IN_SIDE))}\n")
+        f.write("line.ground.hysteresis_mm = 300\n")
+    truth, ours = [], []  # (frame, id, xyz)
+
+    def walk(rows, who, x, s_of_frame, frames):
+        for fr in frames:
+            rows.append((fr, who, at(x, s_of_frame(fr))))
+
+    # person 1 and its track 1: cross (s = 0) at frame 20, 50 mm per frame toward the camera
+    walk(truth, 1, 0, lambda fr: 1000 - 50 * fr, range(0, 41))
+    walk(ours, 1, 30, lambda fr: 1000 - 50 * fr, range(5, 41))
+    walk(truth, 2, 2000, lambda fr: 1000 - 50 * (fr - 20), range(20, 61))
+    walk(truth, 3, 1000, lambda fr: 1000 - 50 * (fr - 40), range(40, 81))
+    walk(truth, 4, 1200, lambda fr: 1200 - 50 * (fr - 40), range(40, 81))  # 200 mm beside person 3
+    walk(truth, 5, 3000, lambda fr: 150 if fr < 130 else 150 - 50 * (fr - 130), range(60, 160))
+    walk(ours, 9, 4500, lambda fr: 2000, range(70, 90))
+    walk(truth, 6, -500, lambda fr: -1500, range(90, 110))
+    walk(ours, 6, -480, lambda fr: -1500, range(90, 110))
+    t_events = [(20, 1, "out"), (40, 2, "out"), (60, 3, "out"), (140, 5, "out")]
+    o_events = [(21, 1, "out"), (80, 9, "in"), (100, 6, "out")]
+
+    def write_tracks(path, rows, truth_cols):
+        with open(path, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["frame", "id", "x_mm", "y_mm", "z_mm", "u", "v"] + (["bbox_x", "bbox_y", "bbox_w", "bbox_h"] if truth_cols else ["d"]))
+            for fr, who, (x, y, z) in sorted(rows):
+                w.writerow([fr, who, x, y, z, 0, 0] + ([0, 0, 10, 10] if truth_cols else [5.0]))
+
+    def write_events(path, rows):
+        with open(path, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["frame", "id", "line", "direction"])
+            for fr, who, dr in rows:
+                w.writerow([fr, who, "ground", dr])
+
+    write_tracks(f"{d}/r/truth/tracks.csv", truth, True)
+    write_tracks(f"{d}/tracks.csv", ours, False)
+    write_events(f"{d}/r/truth/events.csv", t_events)
+    write_events(f"{d}/events.csv", o_events)
+    out = subprocess.run([sys.executable, TOOL, f"{d}/r", f"{d}/events.csv", f"{d}/tracks.csv", "--from", "0", "--label", "t"],
+                         capture_output=True, text=True)
+    print(out.stdout, out.stderr)
+    if out.returncode != 0:
+        print("FAIL: count_errors.py exited", out.returncode)
+        return 1
+    last = out.stdout.strip().splitlines()[-1]
+    want = ("t count errors by cause: miss/band 1, miss/overlap 1, miss/no_track 1, miss/own_track 0, miss/merged 0, "
+            "extra/band 0, extra/person 1, extra/no_person 1 (truth 4, counted 3)")
+    if last != want:
+        print(f"FAIL: summary\n  got  {last}\n  want {want}")
+        return 1
+    for line in ("miss/no_track  frame   40 person   2", "miss/overlap   frame   60 person   3",
+                 "miss/band      frame  140 person   5", "extra/no_person frame   80 track   9",
+                 "extra/person    frame  100 track   6"):
+        if " ".join(f"t {line}".split()) not in " ".join(out.stdout.split()):
+            print(f"FAIL: missing line '{line}'")
+            return 1
+    print("PASS")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
