@@ -21,7 +21,7 @@ static const KeyDesc kTrackingKeys[] = {
     {"zone.*.min_mm", KeyType::vec3, nullptr, -1e6, 1e6, nullptr, "zone box minimum corner x,y,z, camera frame, mm"},
     {"zone.*.max_mm", KeyType::vec3, nullptr, -1e6, 1e6, nullptr, "zone box maximum corner x,y,z, mm"},
     // Labeling (firmware/labeling.hpp).
-    {"vision.label.disparity_step_px", KeyType::real, "0.8125", 0, 16, nullptr,
+    {"vision.label.disparity_step_px", KeyType::real, "1.0", 0, 16, nullptr,
      "neighbouring pixels join one region only if their disparities differ by at most this, px (1/16 px steps)"},
     {"vision.label.min_fragment_px", KeyType::integer, "8", 1, 100000, nullptr,
      "connected regions with fewer disparity pixels are dropped before merging, pixels"},

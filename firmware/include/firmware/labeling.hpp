@@ -9,7 +9,7 @@
 namespace hc::fw {
 
 struct LabelParams {
-  int disparity_step_q4 = 13;      // neighbours join when their disparities differ by at most this (0.8125 px)
+  int disparity_step_q4 = 16;      // neighbours join when their disparities differ by at most this
   int min_fragment_px = 8;         // the labeler drops regions smaller than this (noise specks)
   int min_region_px = 40;          // a person candidate (after merging fragments) has at least this many
   int merge_mm = 500;              // fragments whose centres are this close horizontally (across the
