@@ -44,10 +44,13 @@ def read_site(path):
     return site
 
 
+def line_points(site, name):
+    """p0, p1 and in_side of a line (camera frame, mm)."""
+    return [[float(x) for x in site[f"line.{name}.{key}"].split(",")] for key in ("p0_mm", "p1_mm", "in_side_mm")]
+
+
 def line_geometry(site, name):
-    def vec(key):
-        return [float(x) for x in site[f"line.{name}.{key}"].split(",")]
-    p0, p1, w = vec("p0_mm"), vec("p1_mm"), vec("in_side_mm")
+    p0, p1, w = line_points(site, name)
     e = [p1[i] - p0[i] for i in range(3)]
     r = [w[i] - p0[i] for i in range(3)]
     k = sum(a * b for a, b in zip(r, e)) / sum(a * a for a in e)
@@ -96,8 +99,7 @@ def main(argv):
 
     def floor_normal():  # unit normal of the first line's floor plane (every floor is level)
         name = next(k[5:-6] for k in site if k.startswith("line.") and k.endswith(".p0_mm"))
-        vec = lambda key: [float(x) for x in site[f"line.{name}.{key}"].split(",")]
-        p0, p1, w = vec("p0_mm"), vec("p1_mm"), vec("in_side_mm")
+        p0, p1, w = line_points(site, name)
         a = [p1[i] - p0[i] for i in range(3)]
         b = [w[i] - p0[i] for i in range(3)]
         n = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]

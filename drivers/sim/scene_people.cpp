@@ -273,10 +273,7 @@ void Scene::step() {
     } else {
       const double before = p.s_mm;
       const double next = p.s_mm + p.dir * p.speed_mmps * dt;
-      if (!make_way(p, next)) {  // behind someone walking the same way: wait a frame
-        update_derived(p);
-        continue;
-      }
+      if (!make_way(p, next)) continue;  // behind someone walking the same way: wait a frame (nothing moved)
       p.s_mm = next;
       p.phase += kPi * p.speed_mmps * dt / 700.0;  // one step every 700 mm
       auto passed = [&](double at) { return at >= 0 && ((before < at && p.s_mm >= at) || (before > at && p.s_mm <= at)); };
