@@ -43,6 +43,10 @@ static const KeyDesc kTrackingKeys[] = {
      "width one piece of a split region stands for, mm"},
     {"vision.label.split_depth_mm", KeyType::integer, "600", 0, 10000, nullptr,
      "a region whose upper rows are farther than its lower rows by more than this is a person behind another: cut where the two depths separate best, mm (0 = never)"},
+    {"vision.label.side_depth_mm", KeyType::integer, "600", 0, 10000, nullptr,
+     "a region whose left and right columns differ in depth by more than this is two people side by side, one partly in front: cut at the column where the two depths separate best, mm (0 = never)"},
+    {"vision.label.side_min_step_px", KeyType::real, "0.375", 0, 16, nullptr,
+     "... and whose two parts differ in disparity by at least this (far away one person's halves differ by 0.2-0.3 px), px"},
     // Region disparity refinement (firmware/refine.hpp).
     {"vision.refine.iterations", KeyType::integer, "4", 0, 20, nullptr,
      "Gauss-Newton steps that re-estimate each region's disparity from the grey images (0 = off: the mean of its pixels)"},
@@ -156,6 +160,8 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   out.split.split_width_mm = as_int(cfg, "vision.label.split_width_mm");
   out.split.person_width_mm = as_int(cfg, "vision.label.person_width_mm");
   out.split.split_depth_mm = as_int(cfg, "vision.label.split_depth_mm");
+  out.split.side_depth_mm = as_int(cfg, "vision.label.side_depth_mm");
+  out.split.side_min_step_q4 = static_cast<int>(std::lround(cfg.get_real("vision.label.side_min_step_px") * 16));
   out.split.min_piece_px = as_int(cfg, "vision.label.min_region_px");
   out.refine.max_residual = as_int(cfg, "vision.refine.max_residual");
   lp.min_fragment_px = as_int(cfg, "vision.label.min_fragment_px");

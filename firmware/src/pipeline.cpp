@@ -182,6 +182,7 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     p.n_regions = p.labeler.label(p.disparity_q4.view(), p.regions, hc::cap::kMaxRegions);
     p.n_regions = split_wide_regions(p.geo, p.disparity_q4.view(), p.cfg.split, p.regions, p.n_regions, hc::cap::kMaxRegions);
     p.n_regions = split_depth_layers(p.geo, p.disparity_q4.view(), p.cfg.split, p.regions, p.n_regions, hc::cap::kMaxRegions);
+    p.n_regions = split_depth_sides(p.geo, p.disparity_q4.view(), p.cfg.split, p.regions, p.n_regions, hc::cap::kMaxRegions);
     if (p.cfg.refine.iterations > 0)
       for (int i = 0; i < p.n_regions; ++i)
         p.regions[i].disparity_q8 = refine_disparity_q8(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(),

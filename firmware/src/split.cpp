@@ -1,4 +1,4 @@
-// firmware/src/split.cpp — column-profile splitting of regions that hold several people side by side.
+// firmware/src/split.cpp — splitting regions that hold several people: side by side (width), one behind another (rows, columns).
 #pragma GCC optimize("O3")
 #include "firmware/split.hpp"
 
@@ -39,6 +39,39 @@ Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, 
   out.cog_v_q4 = static_cast<std::int32_t>((sv * 16 + out.n_px / 2) / out.n_px);
   out.disparity_q8 = static_cast<std::int32_t>((sd * 16 + out.n_px / 2) / out.n_px);
   return out;
+}
+
+// Best cut k (first index of the second part) of a profile given as prefix sums of member
+// disparities and counts, n entries: the largest between-part variance (Otsu), step^2 c1 c2 / (c1 + c2).
+// want_second_nearer: only cuts whose second part has the larger disparity; else either order.
+// Returns -1 when no cut leaves min_px pixels on both sides with a step.
+int best_depth_cut(const std::int64_t* sum_q4, const std::int32_t* cnt, int n, int min_px, bool want_second_nearer) {
+  int best_k = -1;
+  std::int64_t best_score = 0;
+  for (int k = 1; k < n; ++k) {
+    const std::int32_t c1 = cnt[k], c2 = cnt[n] - cnt[k];
+    if (c1 < min_px || c2 < min_px) continue;
+    const std::int64_t s1 = sum_q4[k], s2 = sum_q4[n] - sum_q4[k];
+    // second mean - first mean = s2/c2 - s1/c1 = (s2 c1 - s1 c2) / (c2 c1), here in 1/256 of a q4 step
+    std::int64_t num = s2 * c1 - s1 * c2;
+    if (num <= 0) {
+      if (want_second_nearer) continue;
+      num = -num;
+    }
+    const std::int64_t step_q12 = num * 256 / (std::int64_t{c2} * c1);  // < 2^18: d_q4 < 2^10
+    const std::int64_t score = step_q12 * step_q12 * c1 / (c1 + c2) * c2;  // < 2^36 * 2^19
+    if (score > best_score) {
+      best_score = score;
+      best_k = k;
+    }
+  }
+  return best_k;
+}
+
+// z = b f / d in mm for a disparity in 1/16 px (> 0).
+std::int64_t depth_mm_q4(const StereoGeometry& g, std::int32_t d_q4) {
+  const std::int64_t bf_q16 = g.baseline_q8 * g.focal_q8;  // z_mm = bf_q16 / (256 d_q8) = bf_q16 / (4096 d_q4)
+  return bf_q16 / (std::int64_t{4096} * d_q4);
 }
 
 }  // namespace
@@ -126,34 +159,17 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
       sum_q4[k + 1] = sum_q4[k] + s;
       cnt[k + 1] = cnt[k] + c;
     }
-    // The cut (first row of the lower part) that best separates two depths: the largest between-part
-    // variance (Otsu), step^2 * cu * cl / (cu + cl), with step = lower mean - upper mean > 0. The raw
-    // largest step is not used: it is won by a few noisy rows at the top (a hair of the one behind).
-    int best_k = -1;
-    std::int64_t best_score = 0;
-    for (int k = 1; k < rows; ++k) {
-      const std::int32_t cu = cnt[k], cl = cnt[rows] - cnt[k];
-      if (cu < p.min_piece_px || cl < p.min_piece_px) continue;
-      const std::int64_t su = sum_q4[k], sl = sum_q4[rows] - sum_q4[k];
-      // lower mean - upper mean = sl/cl - su/cu = (sl cu - su cl) / (cl cu), here in 1/256 of a q4 step
-      const std::int64_t num = sl * cu - su * cl;
-      if (num <= 0) continue;
-      const std::int64_t step_q12 = num * 256 / (std::int64_t{cl} * cu);  // < 2^18: d_q4 < 2^10
-      const std::int64_t score = step_q12 * step_q12 * cu / (cu + cl) * cl;  // < 2^36 * 2^19
-      if (score > best_score) {
-        best_score = score;
-        best_k = k;
-      }
-    }
+    // The cut (first row of the lower part) that best separates two depths, the lower part nearer
+    // (Otsu). The raw largest step is not used: it is won by a few noisy rows at the top (a hair of
+    // the one behind).
+    const int best_k = best_depth_cut(sum_q4, cnt, rows, p.min_piece_px, true);
     if (best_k < 0) continue;
     const std::int32_t upper_q4 = static_cast<std::int32_t>(sum_q4[best_k] / cnt[best_k]);
     const std::int32_t lower_q4 =
         static_cast<std::int32_t>((sum_q4[rows] - sum_q4[best_k]) / (cnt[rows] - cnt[best_k]));
     if (upper_q4 <= 0 || lower_q4 <= upper_q4) continue;
     // Depth of each part, z = b f / d; the upper part must be farther by split_depth_mm.
-    const std::int64_t bf_q16 = g.baseline_q8 * g.focal_q8;  // z_mm = bf_q16 / (256 d_q8) = bf_q16 / (4096 d_q4)
-    const std::int64_t z_up = bf_q16 / (std::int64_t{4096} * upper_q4), z_lo = bf_q16 / (std::int64_t{4096} * lower_q4);
-    if (z_up - z_lo < p.split_depth_mm) continue;
+    if (depth_mm_q4(g, upper_q4) - depth_mm_q4(g, lower_q4) < p.split_depth_mm) continue;
     // Each part: its own rows, and the pixels there nearer its own mean than the other's (the rest,
     // e.g. the one behind seen beside the head of the one in front, are left out: cleaner centres).
     const int tol_q4 = std::max(1, (lower_q4 - upper_q4) / 2);
@@ -163,6 +179,61 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
     if (up.n_px < p.min_piece_px || lo.n_px < p.min_piece_px) continue;
     regions[i] = lo;
     regions[n++] = up;
+  }
+  return n;
+}
+
+int split_depth_sides(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
+                      Region* regions, int n, int capacity) {
+  if (p.side_depth_mm <= 0 || !disparity_q4.valid()) return n;
+  // Per column of the box: sum and count of member disparities; prefix sums give both parts of a cut.
+  std::int64_t sum_q4[hc::cap::kMaxWidth + 1];
+  std::int32_t cnt[hc::cap::kMaxWidth + 1];
+  const int n_in = n;
+  for (int i = 0; i < n_in && n < capacity; ++i) {
+    const Region r = regions[i];
+    if (r.n_px < 2 * p.min_piece_px || r.max_u - r.min_u < 4) continue;
+    const int cols = r.max_u - r.min_u + 1;
+    const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
+    const std::uint32_t lo_q4 = static_cast<std::uint32_t>(std::max(1, mean_q4 - p.tolerance_q4));
+    const std::uint32_t span = static_cast<std::uint32_t>(mean_q4 + p.tolerance_q4) - lo_q4;
+    for (int k = 0; k <= cols; ++k) {
+      sum_q4[k] = 0;
+      cnt[k] = 0;
+    }
+    for (int y = r.min_v; y <= r.max_v; ++y) {
+      const std::uint16_t* d = disparity_q4.row(y) + r.min_u;
+      for (int k = 0; k < cols; ++k) {
+        const std::uint32_t v = d[k];
+        const std::uint32_t in = v - lo_q4 <= span;
+        sum_q4[k + 1] += in * v;
+        cnt[k + 1] += static_cast<std::int32_t>(in);
+      }
+    }
+    for (int k = 1; k <= cols; ++k) {
+      sum_q4[k] += sum_q4[k - 1];
+      cnt[k] += cnt[k - 1];
+    }
+    const int best_k = best_depth_cut(sum_q4, cnt, cols, p.min_piece_px, false);
+    if (best_k < 0) continue;
+    const std::int32_t left_q4 = static_cast<std::int32_t>(sum_q4[best_k] / cnt[best_k]);
+    const std::int32_t right_q4 =
+        static_cast<std::int32_t>((sum_q4[cols] - sum_q4[best_k]) / (cnt[cols] - cnt[best_k]));
+    if (left_q4 <= 0 || right_q4 <= 0 || left_q4 == right_q4) continue;
+    // Two depths, and a step the matcher's error does not make: far away one person's halves may
+    // differ by 0.2-0.3 px (the pixel-locked error of a few columns), which is metres there.
+    if (std::abs(right_q4 - left_q4) < p.side_min_step_q4) continue;
+    const std::int64_t dz = depth_mm_q4(g, std::min(left_q4, right_q4)) - depth_mm_q4(g, std::max(left_q4, right_q4));
+    if (dz < p.side_depth_mm) continue;
+    // Each part: its own columns, and the pixels there nearer its own mean than the other's (the
+    // ramp the window smeared across the occlusion edge splits at its middle).
+    const int tol_q4 = std::max(1, std::abs(right_q4 - left_q4) / 2);
+    const int cut_u = r.min_u + best_k;
+    const Region left = piece_stats(disparity_q4, r.min_u, cut_u - 1, r.min_v, r.max_v, left_q4 - tol_q4, left_q4 + tol_q4);
+    const Region right = piece_stats(disparity_q4, cut_u, r.max_u, r.min_v, r.max_v, right_q4 - tol_q4, right_q4 + tol_q4);
+    if (left.n_px < p.min_piece_px || right.n_px < p.min_piece_px) continue;
+    regions[i] = left;
+    regions[n++] = right;
   }
   return n;
 }

@@ -1,4 +1,4 @@
-// firmware/split.hpp — splits a region wider than one person into people at the valleys of its column profile.
+// firmware/split.hpp — splits a region that holds several people: side by side, one behind another (rows or columns).
 #pragma once
 #include <cstdint>
 
@@ -19,11 +19,22 @@ namespace hc::fw {
 // (the head is nearer than the feet along the optical axis); a person behind is farther and higher
 // in the image. So a region whose upper rows are farther than its lower rows by more than
 // split_depth_mm is two people, cut at the row where that step is largest.
+//
+// Why the third cut: two people side by side but at different depths, the nearer one partly in
+// front of the farther one, are one region when the matcher's window smears a ramp of disparities
+// across the occlusion edge (each step under the labeler's, the ramp spanning 0.7 px and more); the
+// region is no wider than one person plus a bit, so the width cut does not fire, and the depth is
+// not layered by rows. A region whose left and right columns differ in depth by more than
+// side_depth_mm (either side nearer), and by at least side_min_step_q4 of disparity, is two people, cut
+// at the column where the two depths separate best. One person's columns differ little: a body is about
+// 300 mm deep; far away the step floor keeps the matcher's error on a few columns from cutting one.
 struct SplitParams {
   int split_width_mm = 850;   // wider than this: more than one person (0 = never split)
   int person_width_mm = 550;  // the width one piece stands for
   int tolerance_q4 = 16;      // pixels of the box whose disparity is this close to the region's belong to it
   int split_depth_mm = 600;   // upper rows farther than the lower rows by more than this: two people (0 = never)
+  int side_depth_mm = 600;    // left and right columns differ in depth by more than this: two people (0 = never)
+  int side_min_step_q4 = 6;   // ... and in disparity by at least this, 1/16 px
   int min_piece_px = 40;      // each part of a depth cut has at least this many pixels
 };
 inline constexpr int kMaxPieces = 6;
@@ -37,5 +48,9 @@ int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> d
 // allows (else the region is left whole). Returns the new count. No allocation.
 int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                        Region* regions, int n, int capacity);
+// The side cut (above): each region at most once; the right part is appended while capacity allows
+// (else the region is left whole). Returns the new count. No allocation.
+int split_depth_sides(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
+                      Region* regions, int n, int capacity);
 
 }  // namespace hc::fw

@@ -153,6 +153,78 @@ TEST(Split, OnePersonUnderATiltedCameraIsNotCutByDepth) {
   EXPECT_EQ(regions[0].n_px, whole(img).n_px);
 }
 
+// Two people side by side, the right one 1 m nearer and partly in front of the left one, joined by
+// the ramp of disparities a matcher's window smears across the occlusion edge; 840 mm wide in all,
+// under split_width_mm, and not layered by rows.
+DispImage side_by_side_with_ramp() {
+  DispImage img;
+  img.person(40, 36, 20, 90, 110);  // 6.98 m
+  img.person(60, 36, 22, 90, 128);  // 6.00 m, drawn over the left one's right part
+  for (int y = 0; y < kH; ++y)
+    for (int x = 58; x < 64; ++x)
+      if (img.px[y * kW + x]) img.px[y * kW + x] = static_cast<std::uint16_t>(110 + (x - 57) * 3);
+  return img;
+}
+
+TEST(Split, TwoPeopleSideBySideAtDifferentDepthsBecomeTwoRegions) {
+  const DispImage img = side_by_side_with_ramp();
+  SplitParams p;
+  p.side_depth_mm = 600;
+  Region regions[4] = {whole(img)};
+  ASSERT_EQ(split_depth_sides(kGeo, img.view(), p, regions, 1, 4), 2);
+  // regions[0] is the left part, regions[1] the right one; each at its own person's disparity.
+  EXPECT_NEAR(regions[0].disparity_q8 / 16.0, 110, 2);
+  EXPECT_NEAR(regions[1].disparity_q8 / 16.0, 128, 2);
+  EXPECT_LE(regions[0].max_u, 63);
+  EXPECT_GE(regions[1].min_u, 58);
+  EXPECT_LT(regions[0].max_u, regions[1].min_u) << "the parts do not share a column";
+  // The centres: the left person's visible part (columns 40..~60) and the right person (60..95).
+  EXPECT_NEAR(regions[0].cog_u_q4 / 16.0, 49, 3);
+  EXPECT_NEAR(regions[1].cog_u_q4 / 16.0, 78, 3);
+  // Off, or no room for the second part: left whole.
+  Region again[1] = {whole(img)};
+  EXPECT_EQ(split_depth_sides(kGeo, img.view(), p, again, 1, 1), 1);
+  EXPECT_EQ(again[0].n_px, whole(img).n_px);
+  p.side_depth_mm = 0;
+  EXPECT_EQ(split_depth_sides(kGeo, img.view(), p, again, 1, 4), 1);
+}
+
+TEST(Split, AFarPersonsNoisyHalvesAreNotCutBySide) {
+  // 16 m away (3 px) the left half came out 0.25 px higher than the right: 1.2 m of depth, but
+  // only a quarter pixel, the matcher's error. The step floor keeps the person whole; without it
+  // the region would be cut.
+  DispImage img;
+  img.person(60, 36, 20, 90, 48);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 60; x < 78; ++x)
+      if (img.px[y * kW + x]) img.px[y * kW + x] = 52;
+  SplitParams p;
+  p.side_depth_mm = 600;
+  p.side_min_step_q4 = 6;
+  Region regions[4] = {whole(img)};
+  EXPECT_EQ(split_depth_sides(kGeo, img.view(), p, regions, 1, 4), 1);
+  EXPECT_EQ(regions[0].n_px, whole(img).n_px);
+  p.side_min_step_q4 = 0;
+  EXPECT_EQ(split_depth_sides(kGeo, img.view(), p, regions, 1, 4), 2) << "the floor is what keeps it whole";
+}
+
+TEST(Split, OnePersonUnderATiltedCameraIsNotCutBySide) {
+  // The tilted person of the test above (disparity growing toward the head): its columns hold the
+  // same rows, so left and right do not differ in depth.
+  DispImage img;
+  img.person(60, 36, 20, 90, 0);
+  for (int y = 20; y < 110; ++y)
+    for (int x = 60; x < 96; ++x)
+      if (img.px[y * kW + x] == 0 && (y >= 35 || (x >= 69 && x < 87))) img.px[y * kW + x] = 1;
+  for (int y = 20; y < 110; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (img.px[y * kW + x]) img.px[y * kW + x] = static_cast<std::uint16_t>(138 - (y - 20) * 26 / 90);
+  SplitParams p;
+  p.side_depth_mm = 600;
+  Region regions[4] = {whole(img)};
+  EXPECT_EQ(split_depth_sides(kGeo, img.view(), p, regions, 1, 4), 1);
+}
+
 }  // namespace
 }  // namespace hc::fw
 
