@@ -6,7 +6,8 @@ Usage: count_errors.py RENDER_DIR EVENTS.csv TRACKS.csv [--from FRAME] [--label 
 RENDER_DIR is a `headcount sim` render (its truth/ and site.conf); EVENTS.csv and TRACKS.csv are
 `headcount replay RENDER_DIR --events ... --tracks ...`. Truth crossings (truth/events.csv) and
 counted ones are paired per line and direction: within 45 frames of each other, with the counting
-track within 1500 mm of the person at the counted frame, nearest first. Truth crossings before
+track within 1500 mm of the person at the counted frame (a crossing counted after its track was
+lost: where the track was last seen, and the person then), nearest first. Truth crossings before
 FROM (`headcount eval`'s scored_from, plus 3 frames: nobody is confirmed sooner) are not scored.
 Every unpaired crossing is printed with its cause:
   miss/band        the person spent >= 20 of the 90 frames before it inside the line's band
@@ -80,11 +81,14 @@ def main(argv):
     site = read_site(f"{rd}/site.conf")
     geo = {}
 
-    def last_pos(table, who, f):  # where `who` was at f, or last seen up to 40 frames before
+    def last_seen(table, who, f):  # (frame, where) `who` was at f, or last seen up to 40 frames before
         for g in range(f, f - 40, -1):
             if who in table.get(g, {}):
-                return table[g][who]
-        return None
+                return g, table[g][who]
+        return None, None
+
+    def last_pos(table, who, f):
+        return last_seen(table, who, f)[1]
 
     def band_frames(pid, line, f):
         if line not in geo:
@@ -127,7 +131,10 @@ def main(argv):
         for j, (of, tid, ol, od) in enumerate(o_ev):
             if tl != ol or td != od or abs(of - tf) > PAIR_FRAMES:
                 continue
-            p, q = last_pos(truth, pid, of) or last_pos(truth, pid, tf), last_pos(ours, tid, of)
+            # A crossing counted after its track was lost (pending, docs/counting) is compared where
+            # the track was last seen, with the person as they were then.
+            qf, q = last_seen(ours, tid, of)
+            p = (last_pos(truth, pid, qf) if qf is not None else None) or last_pos(truth, pid, of) or last_pos(truth, pid, tf)
             if p and q and math.dist(p, q) < PAIR_MM:
                 pairs.append((math.dist(p, q) + 20 * abs(of - tf), i, j))
     pairs.sort()
@@ -158,8 +165,8 @@ def main(argv):
         print(f"{label} miss/{cause:<10} frame {tf:4d} person {pid:3d} {line}:{d}  nearest track {where}")
     for j in sorted(free_o):
         of, tid, line, d = o_ev[j]
-        q = last_pos(ours, tid, of)
-        near = sorted((math.dist(q, p), pid) for pid, p in truth.get(of, {}).items()) if q else []
+        qf, q = last_seen(ours, tid, of)
+        near = sorted((math.dist(q, p), pid) for pid, p in truth.get(qf, {}).items()) if q else []
         if near and near[0][0] < NEAR_MM:
             cause = "band" if band_frames(near[0][1], line, of) >= BAND_FRAMES else "person"
         else:

@@ -9,6 +9,8 @@ truth people, all walking across it toward the camera ("out") except where said:
   5  walks along the line 150 mm inside the band, then crosses at frame 140 -> miss/band
   track 9 counts an "in" at frame 80 with nobody within 1 m               -> extra/no_person
   track 6 counts an "out" at frame 100 following person 6, who does not cross -> extra/person
+  7  crosses at frame 170; track 7 follows it to frame 168, is lost, and its pending crossing is
+     counted at frame 205, when the person is 1.75 m on                     -> paired, no error
 """
 import csv
 import os
@@ -57,8 +59,10 @@ def main():
     walk(ours, 9, 4500, lambda fr: 2000, range(70, 90))
     walk(truth, 6, -500, lambda fr: -1500, range(90, 110))
     walk(ours, 6, -480, lambda fr: -1500, range(90, 110))
-    t_events = [(20, 1, "out"), (40, 2, "out"), (60, 3, "out"), (140, 5, "out")]
-    o_events = [(21, 1, "out"), (80, 9, "in"), (100, 6, "out")]
+    walk(truth, 7, -2000, lambda fr: 1000 - 50 * (fr - 150), range(150, 211))
+    walk(ours, 7, -1980, lambda fr: 1000 - 50 * (fr - 150), range(152, 169))
+    t_events = [(20, 1, "out"), (40, 2, "out"), (60, 3, "out"), (140, 5, "out"), (170, 7, "out")]
+    o_events = [(21, 1, "out"), (80, 9, "in"), (100, 6, "out"), (205, 7, "out")]
 
     def write_tracks(path, rows, truth_cols):
         with open(path, "w", newline="") as f:
@@ -86,7 +90,7 @@ def main():
         return 1
     last = out.stdout.strip().splitlines()[-1]
     want = ("t count errors by cause: miss/band 1, miss/overlap 1, miss/no_track 1, miss/own_track 0, miss/merged 0, "
-            "extra/band 0, extra/person 1, extra/no_person 1 (truth 4, counted 3)")
+            "extra/band 0, extra/person 1, extra/no_person 1 (truth 5, counted 4)")
     if last != want:
         print(f"FAIL: summary\n  got  {last}\n  want {want}")
         return 1
