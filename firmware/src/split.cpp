@@ -41,6 +41,18 @@ Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, 
   return out;
 }
 
+// The members of a region for both depth cuts: disparities within tolerance_q4 of its mean,
+// lo <= d <= lo + span tested by one unsigned compare (lo >= 1 keeps out "no disparity").
+struct Members {
+  std::uint32_t lo_q4, span;
+  Members(const Region& r, int tolerance_q4) {
+    const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
+    lo_q4 = static_cast<std::uint32_t>(std::max(1, mean_q4 - tolerance_q4));
+    span = static_cast<std::uint32_t>(mean_q4 + tolerance_q4) - lo_q4;
+  }
+  std::uint32_t has(std::uint32_t v) const { return v - lo_q4 <= span; }
+};
+
 // Best cut k (first index of the second part) of a profile given as prefix sums of member
 // disparities and counts, n entries: the largest between-part variance (Otsu), step^2 c1 c2 / (c1 + c2).
 // want_second_nearer: only cuts whose second part has the larger disparity; else either order.
@@ -141,10 +153,7 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
     const int rows = r.max_v - r.min_v + 1;
     // Shorter than 1.2 m (box height at its depth): at most one person's upper body.
     if (pixels_to_mm_q8(g, rows, r.disparity_q8) < kDepthCutMinHeightMm) continue;
-    const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
-    // Members: lo <= d <= hi, one unsigned compare (lo >= 1 keeps out "no disparity").
-    const std::uint32_t lo_q4 = static_cast<std::uint32_t>(std::max(1, mean_q4 - p.tolerance_q4));
-    const std::uint32_t span = static_cast<std::uint32_t>(mean_q4 + p.tolerance_q4) - lo_q4;
+    const Members members(r, p.tolerance_q4);
     sum_q4[0] = 0;
     cnt[0] = 0;
     for (int k = 0; k < rows; ++k) {
@@ -152,7 +161,7 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
       std::uint32_t s = 0, c = 0;  // a row holds at most kMaxWidth disparities < 2^16: no overflow
       for (int x = r.min_u; x <= r.max_u; ++x) {
         const std::uint32_t v = d[x];
-        const std::uint32_t in = v - lo_q4 <= span;
+        const std::uint32_t in = members.has(v);
         s += in * v;
         c += in;
       }
@@ -194,9 +203,7 @@ int split_depth_sides(const StereoGeometry& g, ImageView<const std::uint16_t> di
     const Region r = regions[i];
     if (r.n_px < 2 * p.min_piece_px || r.max_u - r.min_u < 4) continue;
     const int cols = r.max_u - r.min_u + 1;
-    const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
-    const std::uint32_t lo_q4 = static_cast<std::uint32_t>(std::max(1, mean_q4 - p.tolerance_q4));
-    const std::uint32_t span = static_cast<std::uint32_t>(mean_q4 + p.tolerance_q4) - lo_q4;
+    const Members members(r, p.tolerance_q4);
     for (int k = 0; k <= cols; ++k) {
       sum_q4[k] = 0;
       cnt[k] = 0;
@@ -205,7 +212,7 @@ int split_depth_sides(const StereoGeometry& g, ImageView<const std::uint16_t> di
       const std::uint16_t* d = disparity_q4.row(y) + r.min_u;
       for (int k = 0; k < cols; ++k) {
         const std::uint32_t v = d[k];
-        const std::uint32_t in = v - lo_q4 <= span;
+        const std::uint32_t in = members.has(v);
         sum_q4[k + 1] += in * v;
         cnt[k + 1] += static_cast<std::int32_t>(in);
       }

@@ -135,9 +135,9 @@ TEST(Split, TheDepthCutFallsBetweenThePeopleNotAtANoisyHairline) {
   EXPECT_NEAR(regions[1].disparity_q8 / 16, 110, 3);
 }
 
-TEST(Split, OnePersonUnderATiltedCameraIsNotCutByDepth) {
-  // Under a camera tilted down the head is nearer than the feet: disparity grows toward the top
-  // (here 7.0 px at the feet to 8.6 px at the head, 6.9 m to 5.6 m).
+// One person under a camera tilted down: the head is nearer than the feet, so disparity grows toward
+// the top (7.0 px at the feet to 8.6 px at the head, 6.9 m to 5.6 m).
+DispImage tilted_person() {
   DispImage img;
   img.person(60, 36, 20, 90, 0);
   for (int y = 20; y < 110; ++y)
@@ -146,6 +146,11 @@ TEST(Split, OnePersonUnderATiltedCameraIsNotCutByDepth) {
   for (int y = 20; y < 110; ++y)
     for (int x = 0; x < kW; ++x)
       if (img.px[y * kW + x]) img.px[y * kW + x] = static_cast<std::uint16_t>(138 - (y - 20) * 26 / 90);
+  return img;
+}
+
+TEST(Split, OnePersonUnderATiltedCameraIsNotCutByDepth) {
+  const DispImage img = tilted_person();
   SplitParams p;
   p.split_depth_mm = 600;
   Region regions[4] = {whole(img)};
@@ -209,16 +214,8 @@ TEST(Split, AFarPersonsNoisyHalvesAreNotCutBySide) {
 }
 
 TEST(Split, OnePersonUnderATiltedCameraIsNotCutBySide) {
-  // The tilted person of the test above (disparity growing toward the head): its columns hold the
-  // same rows, so left and right do not differ in depth.
-  DispImage img;
-  img.person(60, 36, 20, 90, 0);
-  for (int y = 20; y < 110; ++y)
-    for (int x = 60; x < 96; ++x)
-      if (img.px[y * kW + x] == 0 && (y >= 35 || (x >= 69 && x < 87))) img.px[y * kW + x] = 1;
-  for (int y = 20; y < 110; ++y)
-    for (int x = 0; x < kW; ++x)
-      if (img.px[y * kW + x]) img.px[y * kW + x] = static_cast<std::uint16_t>(138 - (y - 20) * 26 / 90);
+  // Its columns hold the same rows, so left and right do not differ in depth.
+  const DispImage img = tilted_person();
   SplitParams p;
   p.side_depth_mm = 600;
   Region regions[4] = {whole(img)};
