@@ -77,6 +77,10 @@ static const KeyDesc kTrackingKeys[] = {
      "a track given up (death_misses) keeps its id this long: a new track confirmed where it would be by now takes that id, frames (0 = off)"},
     {"vision.track.reid_mm", KeyType::integer, "1200", 0, 5000, nullptr,
      "how near a new track must be to where a given-up track would be by now (its last position moved on at its velocity) to take its id, mm"},
+    {"vision.track.birth_gate_measured_only", KeyType::boolean, "false", 0, 0, nullptr,
+     "the birth gate (birth_gate_sigma) holds off new tracks only near a track measured this frame; beside a track that found nothing within its gate, a new track may start (and take-over joins it to that track)"},
+    {"vision.track.takeover_mm", KeyType::integer, "0", 0, 5000, nullptr,
+     "a track confirmed this near where a coasting track may be (from where it was last measured to its prediction now), and born after that track's last measurement, continues it: same id and row (a person who turned back out of the filter's gate keeps their track), mm (0 = off)"},
     {"vision.track.colour_sigma", KeyType::integer, "16", 0, 255, nullptr,
      "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},
     {"vision.track.coast_on_floor", KeyType::boolean, "true", 0, 0, nullptr,
@@ -190,6 +194,8 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   tp.reid_mm = as_int(cfg, "vision.track.reid_mm");
   out.track.colour_sigma = as_int(cfg, "vision.track.colour_sigma");
   out.track.coast_on_floor = cfg.get_bool("vision.track.coast_on_floor");
+  out.track.takeover_mm = as_int(cfg, "vision.track.takeover_mm");
+  out.track.birth_gate_measured_only = cfg.get_bool("vision.track.birth_gate_measured_only");
   out.count_confirm_frames = as_int(cfg, "vision.count.confirm_frames");
   out.report_misses = as_int(cfg, "vision.track.report_misses");
   out.count_pickup_speed_mm_s = as_int(cfg, "vision.count.pickup_speed_mm_s");

@@ -87,6 +87,35 @@ std::uint32_t Tracker::take_lost_id(const Track& t) {
   return id;
 }
 
+// The row of the coasting confirmed track that the newly confirmed t continues (header), or -1.
+int Tracker::coasting_owner(const Track& t) const {
+  if (p_.takeover_mm <= 0) return -1;
+  int best = -1;
+  std::int64_t best_d2 = std::int64_t{p_.takeover_mm} * p_.takeover_mm;
+  const Vec3Mm p = t.position_mm();
+  for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
+    const Track& o = tracks_[i];
+    if (!o.used || !o.confirmed || o.updated || o.updated_frame >= t.born_frame) continue;
+    const std::int64_t d2 = segment_distance2_mm2(p, o.measured_mm, o.position_mm());
+    if (d2 <= best_d2) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  if (best < 0) return -1;
+  // In a crowd the new track may be someone else who came out from behind: no take-over when
+  // another confirmed track is as near.
+  const std::int64_t r2 = std::int64_t{p_.takeover_mm} * p_.takeover_mm;
+  for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
+    const Track& o = tracks_[i];
+    if (i == best || !o.used || !o.confirmed || &o == &t) continue;
+    const Vec3Mm q = o.position_mm();
+    const std::int64_t dx = q.x_mm - p.x_mm, dy = q.y_mm - p.y_mm, dz = q.z_mm - p.z_mm;
+    if (dx * dx + dy * dy + dz * dz <= r2) return -1;
+  }
+  return best;
+}
+
 // Colour term of the assignment cost, in the Mahalanobis cost's units (1/4096 sigma^2): the squared
 // colour distance over 3 channels in colour_sigma units, capped at 4 sigma^2 so that a lighting
 // change cannot outweigh position.
@@ -120,6 +149,7 @@ static std::int64_t dist2_mm(const Track& t, const Measurement& m) {
 void Tracker::step(const Measurement* meas, int n_meas) {
   if (n_meas > hc::cap::kMaxMeasurements) n_meas = hc::cap::kMaxMeasurements;
   if (n_meas < 0) n_meas = 0;
+  ++frame_;
   for (Lost& l : lost_)
     if (l.id != 0 && ++l.age > p_.reid_frames) l = Lost{};
   // Predict (Eq. (5)/(6)).
@@ -180,6 +210,8 @@ void Tracker::step(const Measurement* meas, int n_meas) {
     if (!in.ok) continue;
     ekf_update(t.ekf, in);
     t.updated = true;
+    t.updated_frame = frame_;
+    t.measured_mm = t.position_mm();
     ++t.hits;
     t.misses = 0;
     if (meas[c].has_colour) {
@@ -208,6 +240,17 @@ void Tracker::step(const Measurement* meas, int n_meas) {
       continue;
     }
     if (!t.confirmed && t.hits >= p_.birth_hits) {
+      const int owner = coasting_owner(t);
+      if (owner >= 0) {  // the coasting track's person: its row and id go on with this state
+        Track& o = tracks_[owner];
+        const std::uint32_t id = o.id;
+        o = t;
+        o.confirmed = true;
+        o.id = id;
+        t = Track{};
+        ++takeover_;
+        continue;
+      }
       t.confirmed = true;
       const std::uint32_t old = take_lost_id(t);
       t.id = old != 0 ? old : next_id_++;
@@ -218,7 +261,10 @@ void Tracker::step(const Measurement* meas, int n_meas) {
   for (int j = 0; j < n_meas; ++j) {
     if (meas_used[j]) continue;
     bool gated_any = false;
-    for (int r = 0; r < n_rows && !gated_any; ++r) gated_any = near_[row_track_[r]][j] || gated_[row_track_[r]][j];
+    for (int r = 0; r < n_rows && !gated_any; ++r) {
+      const int i = row_track_[r];
+      gated_any = gated_[i][j] || (near_[i][j] && (tracks_[i].updated || !p_.birth_gate_measured_only));
+    }
     if (gated_any) continue;
     int slot = -1;
     for (int i = 0; i < hc::cap::kMaxTracks; ++i)
@@ -235,11 +281,14 @@ void Tracker::step(const Measurement* meas, int n_meas) {
     t.used = true;
     t.hits = 1;
     t.updated = true;
+    t.born_frame = frame_;
+    t.updated_frame = frame_;
     t.height_mm = meas[j].height_mm;
     t.head_mm = {meas[j].x_mm, meas[j].top_y_mm, meas[j].z_mm};
     t.has_colour = meas[j].has_colour;
     for (int k = 0; k < 3; ++k) t.rgb_q4[k] = meas[j].rgb[k] * 16;
     ekf_init(model_, to_meas(meas[j]), t.ekf);
+    t.measured_mm = t.position_mm();
     if (p_.birth_hits <= 1) {
       t.confirmed = true;
       const std::uint32_t old = take_lost_id(t);

@@ -12,6 +12,18 @@ struct Vec3Mm {
   std::int32_t z_mm = 0;
 };
 
+// Squared distance (mm^2) from p to the segment a-b (a when a == b). Integer; mm up to 10^6.
+inline std::int64_t segment_distance2_mm2(const Vec3Mm& p, const Vec3Mm& a, const Vec3Mm& b) {
+  const std::int64_t ex = std::int64_t{b.x_mm} - a.x_mm, ey = std::int64_t{b.y_mm} - a.y_mm,
+                     ez = std::int64_t{b.z_mm} - a.z_mm;
+  const std::int64_t rx = std::int64_t{p.x_mm} - a.x_mm, ry = std::int64_t{p.y_mm} - a.y_mm,
+                     rz = std::int64_t{p.z_mm} - a.z_mm;
+  const std::int64_t e2 = ex * ex + ey * ey + ez * ez, re = rx * ex + ry * ey + rz * ez;
+  const std::int64_t t_q16 = e2 == 0 || re <= 0 ? 0 : re >= e2 ? 65536 : (re << 16) / e2;  // nearest a + t e
+  const std::int64_t dx = rx - ((ex * t_q16) >> 16), dy = ry - ((ey * t_q16) >> 16), dz = rz - ((ez * t_q16) >> 16);
+  return dx * dx + dy * dy + dz * dz;
+}
+
 inline constexpr int kNameCapacity = 24;  // bytes incl. terminator; longer names are rejected by config
 
 // A count line, in the camera frame (so lines on the two floors count separately).

@@ -17,6 +17,9 @@ struct TrackParams {
   int gate_sigma_q8 = 3 * 256;   // Mahalanobis gate
   int birth_gate_sigma_q8 = 5 * 256;  // no new track from a measurement this near a live track's prediction
                                       // (its fragments, or two people merged: not a new person)
+  bool birth_gate_measured_only = false;  // ... only near a track measured this frame: beside one that found
+                                         // nothing (outside its gate) a new track may start, which
+                                         // take-over (takeover_mm) then joins to it (a U-turn)
   int gate_mm = 1500;            // and no measurement farther than this from its predicted position, mm (0 = no
                                  // cap): the Mahalanobis gate of a track predicted only for a few frames grows
                                  // wide enough to take the next person along (a track jumping between people
@@ -30,6 +33,8 @@ struct TrackParams {
   int reid_frames = 30;          // a confirmed track lost (death_misses) keeps its identity this many frames:
                                  // a new track confirmed where it would be by now takes its id (0 = off)
   int reid_mm = 1200;            // ... within this distance of its last position moved on at its velocity
+  int takeover_mm = 0;           // a track confirmed this near a coasting track that has not been measured since
+                                 // before the new one was born continues that track (same row and id; 0 = off)
   int colour_sigma = 16;         // grey levels: expected change of a person's mean colour between frames;
                                  // the colour distance in these units is added to the assignment cost (0 = off)
   bool coast_on_floor = true;    // a track predicted only loses the up-down part of its velocity (people walk
@@ -48,6 +53,9 @@ struct Track {
   std::int32_t height_mm = 0;    // smoothed 3D height of the region (image box at its depth)
   Vec3Mm head_mm;                // smoothed top of the region: x, top_y_mm, z of the measurements
   bool updated = false;          // this frame
+  std::uint32_t born_frame = 0;  // tracker frame it was born on
+  std::uint32_t updated_frame = 0;  // tracker frame of its last measurement update
+  Vec3Mm measured_mm;            // its position right after that update
   std::int32_t rgb_q4[3] = {0, 0, 0};  // smoothed mean colour of its measurements, 1/16 level
   bool has_colour = false;
   EkfState<Q24> ekf;
@@ -63,6 +71,15 @@ struct Track {
 // misses is kept for reid_frames in a table of kMaxTracks records (when full, the oldest is
 // replaced); a track confirmed within reid_mm of where a kept one would be by now (last position
 // moved on at its last velocity) takes that one's id instead of a new one (counted in reidentified()).
+// Take-over: a confirmed track predicted only, which the filter cannot bring back to its person
+// because the person changed course (a U-turn: the prediction runs on out of the gate while the
+// person walks back), is not yet dead when its person's new track is confirmed. When a track is
+// confirmed within takeover_mm of where a coasting confirmed track may be (on the segment from
+// where it was last measured to its prediction now), that track has had no measurement since
+// before the new one was born (so the two never saw two people at once), and no other confirmed
+// track is within takeover_mm of the new one (a crowd: it may be someone who came out from
+// behind), the new track's state moves into the coasting track's row: the person keeps their id
+// and the counter sees one track (counted in taken_over()). Nearest first.
 class Tracker {
  public:
   [[nodiscard]] bool init(const TrackParams& p, const StereoGeometry& g, double fps);
@@ -75,6 +92,7 @@ class Tracker {
   std::uint32_t ambiguous() const { return ambiguous_; }      // predict-only updates (shared measurement)
   std::uint32_t bad_covariance() const { return bad_cov_; }   // tracks dropped for a non-PD S
   std::uint32_t reidentified() const { return reid_; }        // confirmations that took a lost track's id
+  std::uint32_t taken_over() const { return takeover_; }      // confirmations that continued a coasting track
   const EkfModel<Q24>& model() const { return model_; }
 
  private:
@@ -87,13 +105,15 @@ class Tracker {
   void keep_lost(const Track& t);
   void keep_on_floor(Track& t) const;
   std::uint32_t take_lost_id(const Track& t);
+  int coasting_owner(const Track& t) const;
   Lost lost_[hc::cap::kMaxTracks];
   static constexpr int kCols = hc::cap::kMaxMeasurements + hc::cap::kMaxTracks;
   TrackParams p_;
   EkfModel<Q24> model_{};
   Q24 gate2_, birth_gate2_;
   std::uint32_t next_id_ = 1;
-  std::uint32_t table_full_ = 0, ambiguous_ = 0, bad_cov_ = 0, reid_ = 0;
+  std::uint32_t table_full_ = 0, ambiguous_ = 0, bad_cov_ = 0, reid_ = 0, takeover_ = 0;
+  std::uint32_t frame_ = 0;  // steps so far
   Track tracks_[hc::cap::kMaxTracks];
   bool gated_[hc::cap::kMaxTracks][hc::cap::kMaxMeasurements];
   bool near_[hc::cap::kMaxTracks][hc::cap::kMaxMeasurements];  // within the birth gate: no birth there

@@ -147,6 +147,123 @@ TEST(TrackTracker, AWalkerHiddenLongerThanDeathMissesKeepsTheirId) {
   EXPECT_EQ(id_after_gap(30, 15, 1500), 2u); // someone else, 1.5 m away
 }
 
+// A walker turns back on the spot (the simulator's U-turn: the velocity flips in one frame). The
+// filter's prediction runs on out of the gate, the walker's measurements start a new track behind
+// it, and when that one is confirmed it continues the coasting track: the same row and id. With
+// take-over off the walker gets a second id. Returns the confirmed ids after the turn.
+std::vector<std::uint32_t> ids_after_uturn(int takeover_mm, int* rows_used = nullptr, std::uint32_t* taken = nullptr) {
+  TrackParams p;
+  p.takeover_mm = takeover_mm;
+  p.reid_frames = 0;  // only the take-over may keep the id
+  auto t = make_tracker(p);
+  double x = -1500;
+  const double step_mm = 60;  // 1.8 m/s at 30 frames/s
+  for (int k = 0; k < 20; ++k, x += step_mm) {
+    const Measurement m = meas_at(x, 500, 6000);
+    t->step(&m, 1);
+  }
+  int row1 = -1;
+  for (int i = 0; i < Tracker::capacity(); ++i)
+    if (t->track(i).used && t->track(i).id == 1) row1 = i;
+  for (int k = 0; k < 12; ++k) {  // back the way they came
+    x -= step_mm;
+    const Measurement m = meas_at(x, 500, 6000);
+    t->step(&m, 1);
+  }
+  std::vector<std::uint32_t> ids;
+  int used = 0;
+  for (int i = 0; i < Tracker::capacity(); ++i) {
+    used += t->track(i).used;
+    if (t->track(i).used && t->track(i).confirmed) {
+      ids.push_back(t->track(i).id);
+      if (t->track(i).id == 1) {
+        EXPECT_EQ(i, row1) << "the walker's row goes on";
+      }
+    }
+  }
+  if (rows_used) *rows_used = used;
+  if (taken) *taken = t->taken_over();
+  const Track* tr = ids.empty() ? nullptr : find_id(*t, ids.back());
+  if (tr) {
+    EXPECT_NEAR(tr->position_mm().x_mm, x, 150) << "following the walker back";
+  }
+  return ids;
+}
+
+TEST(TrackTracker, AWalkerWhoTurnsBackOutOfTheGateKeepsTheirTrack) {
+  int used = 0;
+  std::uint32_t taken = 0;
+  EXPECT_EQ(ids_after_uturn(700, &used, &taken), std::vector<std::uint32_t>{1});
+  EXPECT_EQ(used, 1) << "the new track's row is freed";
+  EXPECT_EQ(taken, 1u);
+  const std::vector<std::uint32_t> off = ids_after_uturn(0, nullptr, &taken);
+  EXPECT_TRUE(std::find(off.begin(), off.end(), 2u) != off.end()) << "take-over off: a second id";
+  EXPECT_EQ(taken, 0u);
+}
+
+// The same U-turn under a wide birth gate (30 sigma) and a long death_misses: the walker's
+// measurements behind the coasting track fall outside its gate but inside its birth gate. Held off
+// only by tracks measured this frame, they start a track that take-over joins to id 1; held off by
+// every live track, nobody follows the walker until the coasting track dies. Returns the distance,
+// mm, from the walker to the nearest confirmed track after 12 frames back.
+double follow_after_uturn_in_birth_gate(bool measured_only) {
+  TrackParams p;
+  p.birth_gate_sigma_q8 = 30 * 256;
+  p.birth_gate_measured_only = measured_only;
+  p.takeover_mm = 700;
+  p.death_misses = 30;
+  auto t = make_tracker(p);
+  double x = -1500;
+  for (int k = 0; k < 20; ++k, x += 60) {
+    const Measurement m = meas_at(x, 500, 6000);
+    t->step(&m, 1);
+  }
+  for (int k = 0; k < 12; ++k) {
+    x -= 60;
+    const Measurement m = meas_at(x, 500, 6000);
+    t->step(&m, 1);
+  }
+  double best = 1e9;
+  for (int i = 0; i < Tracker::capacity(); ++i) {
+    const Track& tr = t->track(i);
+    if (!tr.used || !tr.confirmed) continue;
+    EXPECT_EQ(tr.id, 1u);
+    const Vec3Mm q = tr.position_mm();
+    best = std::min(best, std::hypot(q.x_mm - x, q.y_mm - 500.0, q.z_mm - 6000.0));
+  }
+  return best;
+}
+
+TEST(TrackTracker, ATurnInsideTheBirthGateOfACoastingTrackIsFollowed) {
+  EXPECT_LT(follow_after_uturn_in_birth_gate(true), 150);
+  EXPECT_GT(follow_after_uturn_in_birth_gate(false), 500) << "held off by the coasting track: nobody follows";
+}
+
+// Two people: B comes into view 800 mm behind A while A is still measured; then A is hidden. B's
+// track was born while A's was measured (two people at once), so it never takes A's id or row.
+TEST(TrackTracker, ATrackBornWhileTheOtherWasMeasuredDoesNotTakeItOver) {
+  TrackParams p;
+  p.takeover_mm = 1200;
+  auto t = make_tracker(p);
+  double x = -1500;
+  for (int k = 0; k < 20; ++k, x += 40) {
+    const Measurement m = meas_at(x, 500, 6000);
+    t->step(&m, 1);
+  }
+  {
+    const Measurement m[2] = {meas_at(x, 500, 6000), meas_at(x - 800, 500, 6000)};
+    t->step(m, 2);
+    x += 40;
+  }
+  for (int k = 0; k < 4; ++k, x += 40) {  // A hidden, B walks on
+    const Measurement m = meas_at(x - 800, 500, 6000);
+    t->step(&m, 1);
+  }
+  EXPECT_EQ(t->taken_over(), 0u);
+  ASSERT_NE(find_id(*t, 1), nullptr) << "A coasts on";
+  ASSERT_NE(find_id(*t, 2), nullptr) << "B has an id of their own";
+}
+
 // Up is camera -y here. A walker whose measured centre also drifts up (the legs being hidden
 // behind a counter) coasts, once hidden, along the floor only: x keeps moving, y stops.
 TEST(TrackTracker, ATrackPredictedOnlyCoastsAlongTheFloor) {
