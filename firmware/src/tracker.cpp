@@ -90,12 +90,14 @@ std::uint32_t Tracker::take_lost_id(const Track& t) {
 // The row of the coasting confirmed track that the newly confirmed t continues (header), or -1.
 int Tracker::coasting_owner(const Track& t) const {
   if (p_.takeover_mm <= 0) return -1;
+  const std::int64_t reach2 = std::int64_t{p_.takeover_mm} * p_.takeover_mm;
   int best = -1;
-  std::int64_t best_d2 = std::int64_t{p_.takeover_mm} * p_.takeover_mm;
+  std::int64_t best_d2 = reach2;
   const Vec3Mm p = t.position_mm();
   for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
     const Track& o = tracks_[i];
-    if (!o.used || !o.confirmed || o.updated || o.updated_frame >= t.born_frame) continue;
+    // Measured at or after t's birth (this frame included): two people at once. Wrap-safe.
+    if (!o.used || !o.confirmed || static_cast<std::int32_t>(o.updated_frame - t.born_frame) >= 0) continue;
     const std::int64_t d2 = segment_distance2_mm2(p, o.measured_mm, o.position_mm());
     if (d2 <= best_d2) {
       best_d2 = d2;
@@ -105,13 +107,12 @@ int Tracker::coasting_owner(const Track& t) const {
   if (best < 0) return -1;
   // In a crowd the new track may be someone else who came out from behind: no take-over when
   // another confirmed track is as near.
-  const std::int64_t r2 = std::int64_t{p_.takeover_mm} * p_.takeover_mm;
   for (int i = 0; i < hc::cap::kMaxTracks; ++i) {
     const Track& o = tracks_[i];
-    if (i == best || !o.used || !o.confirmed || &o == &t) continue;
+    if (i == best || !o.used || !o.confirmed) continue;
     const Vec3Mm q = o.position_mm();
     const std::int64_t dx = q.x_mm - p.x_mm, dy = q.y_mm - p.y_mm, dz = q.z_mm - p.z_mm;
-    if (dx * dx + dy * dy + dz * dz <= r2) return -1;
+    if (dx * dx + dy * dy + dz * dz <= reach2) return -1;
   }
   return best;
 }
