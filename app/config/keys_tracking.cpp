@@ -80,7 +80,7 @@ static const KeyDesc kTrackingKeys[] = {
     {"vision.track.birth_gate_measured_only", KeyType::boolean, "false", 0, 0, nullptr,
      "the birth gate (birth_gate_sigma) holds off new tracks only near a track measured this frame; beside a track that found nothing within its gate, a new track may start (and take-over joins it to that track)"},
     {"vision.track.takeover_mm", KeyType::integer, "0", 0, 5000, nullptr,
-     "a track confirmed this near where a coasting track may be (from where it was last measured to its prediction now), and born after that track's last measurement, continues it: same id and row (a person who turned back out of the filter's gate keeps their track), mm (0 = off)"},
+     "a track confirmed this near where a coasting track may be (from where it was last measured to its prediction now), born after that track's last measurement and with no other confirmed track as near (a crowd), continues it: same id and row (a person who turned back out of the filter's gate keeps their track), mm (0 = off)"},
     {"vision.track.colour_sigma", KeyType::integer, "16", 0, 255, nullptr,
      "a person's mean colour may change by about this much between frames; colour distance in these units joins the assignment cost, grey levels (0 = position only)"},
     {"vision.track.coast_on_floor", KeyType::boolean, "true", 0, 0, nullptr,
