@@ -89,6 +89,8 @@ static const KeyDesc kTrackingKeys[] = {
      "a confirmed track predicted only (no measurement) for more frames than this is still tracked, counts crossings and stays in people tracked and zone occupancy, but its position is not reported (Modbus track rows, replay --tracks, eval), frames"},
     {"vision.count.confirm_frames", KeyType::integer, "1", 1, 255, nullptr,
      "a crossing is counted once the track has been measured past the line's band on the new side on this many frames (the crossing frame is the first); coming back first counts nothing, frames"},
+    {"vision.count.margin_mm", KeyType::integer, "50", 0, 2000, nullptr,
+     "a track must be this much farther past a line than the line's hysteresis_mm to change side: a person lingering just inside the band is not counted because of the track's depth error, mm"},
     {"vision.count.pickup_speed_mm_s", KeyType::integer, "300", 0, 10000, nullptr,
      "a track first seen inside a line's band while walking across the line at least this fast takes the side it walks away from (it is crossing), not the side it is on; walking along the line (over 60 deg from its normal) at least this fast, no side (where it came from is unknown); 0 = off, mm/s"},
     {"vision.track.min_z_mm", KeyType::integer, "300", 50, 100000, nullptr,
@@ -197,6 +199,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   out.track.takeover_mm = as_int(cfg, "vision.track.takeover_mm");
   out.track.birth_gate_measured_only = cfg.get_bool("vision.track.birth_gate_measured_only");
   out.count_confirm_frames = as_int(cfg, "vision.count.confirm_frames");
+  out.count_margin_mm = as_int(cfg, "vision.count.margin_mm");
   out.report_misses = as_int(cfg, "vision.track.report_misses");
   out.count_pickup_speed_mm_s = as_int(cfg, "vision.count.pickup_speed_mm_s");
   return true;

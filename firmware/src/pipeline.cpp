@@ -108,7 +108,13 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   // Configuration time: the pickup speed in mm per frame x 16.
   const auto pickup_q4 = static_cast<std::int32_t>(std::lround(cfg.count_pickup_speed_mm_s * 16.0 / (cfg.fps > 0 ? cfg.fps : 30.0)));
   if (cfg.count_pickup_speed_mm_s < 0) return PipelineStatus::bad_parameter;
-  if (!p.counter.init(cfg.lines, cfg.n_lines, cfg.zones, cfg.n_zones, cfg.count_confirm_frames, pickup_q4))
+  // The counter's band is the line's hysteresis plus count_margin_mm (the truth's is the line's).
+  CountLineDef count_lines[hc::cap::kMaxLines];
+  for (int i = 0; i < cfg.n_lines; ++i) {
+    count_lines[i] = cfg.lines[i];
+    count_lines[i].hysteresis_mm += cfg.count_margin_mm;
+  }
+  if (!p.counter.init(count_lines, cfg.n_lines, cfg.zones, cfg.n_zones, cfg.count_confirm_frames, pickup_q4))
     return PipelineStatus::bad_geometry;
   if (!p.gray_left.resize(w, h) || !p.gray_right.resize(w, h) || !p.mask_left.resize(w, h) ||
       !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h) || !p.bg_disparity_q4.resize(w, h))

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -216,6 +217,49 @@ TEST(EvalOracle, ThePipelineTracksOverriddenCandidatesOnFramesWithNothingInThem)
   pipe->step(in, *out);
   EXPECT_EQ(pipe->measurements(&seen), hc::cap::kMaxMeasurements);
   EXPECT_EQ(out->dropped_measurements, 3u);
+}
+
+// vision.count.margin_mm: the counter's band is the line's hysteresis plus the margin. A person who
+// walks across a line and stops 330 mm past it (just beyond the 300 mm band: the truth counts them)
+// is counted without the margin; with 50 mm they are counted only once they walk on, and then once.
+// (They slow down across the line: the filter's overshoot on stopping stays under the margin.)
+// Returns the "in" crossings counted after standing there, and after walking on.
+std::pair<int, int> ins_standing_then_walking_on(int margin_mm) {
+  fw::PipelineConfig c = blank_config();
+  c.count_margin_mm = margin_mm;
+  c.n_lines = 1;
+  std::strcpy(c.lines[0].name, "door");
+  c.lines[0].p0 = {-1000, 300, 5000};
+  c.lines[0].p1 = {1000, 300, 5000};
+  c.lines[0].in_side = {0, 300, 4000};  // s = 5000 - z: "in" is toward the camera
+  auto pipe = std::make_unique<fw::Pipeline>();
+  EXPECT_EQ(pipe->init(c), fw::PipelineStatus::ok);
+  std::vector<std::uint8_t> grey(static_cast<std::size_t>(kW) * kH, 128);
+  const fw::FrameIn in{{grey.data(), kW, kH, kW, 1}, {grey.data(), kW, kH, kW, 1}, 0};
+  auto out = std::make_unique<fw::PipelineOutput>();
+  for (int f = 0; f < 1000 && (f == 0 || out->background_learning); ++f) pipe->step(in, *out);
+  const fw::StereoGeometry g = geo();
+  int ins = 0;
+  const auto at = [&](double z, int f) {
+    const drivers::TruthTrack p = person(1, 0, 300, z);
+    fw::Measurement m[1];
+    EXPECT_EQ(oracle_candidates({&p}, nullptr, kW, kH, g, kFocal, kBase, OracleParams{}, static_cast<std::uint32_t>(f), m, 1), 1);
+    pipe->override_measurements(m, 1);
+    pipe->step(in, *out);
+    for (int e = 0; e < out->n_events; ++e) ins += out->events[e].direction == fw::Direction::in;
+  };
+  int f = 0;
+  for (double z = 6500; z > 5000; z -= 30) at(z, f++);  // to the line
+  for (double z = 5000; z > 4670; z -= 5) at(z, f++);   // slowing across it, to 330 mm past it
+  for (int k = 0; k < 60; ++k) at(4670, f++);           // and stands there
+  const int standing = ins;
+  for (double z = 4670; z > 3800; z -= 30) at(z, f++);  // walks on
+  return {standing, ins};
+}
+
+TEST(EvalOracle, TheCountMarginWaitsForSomeoneStandingJustPastTheBand) {
+  EXPECT_EQ(ins_standing_then_walking_on(0), std::make_pair(1, 1));
+  EXPECT_EQ(ins_standing_then_walking_on(50), std::make_pair(0, 1));
 }
 
 // A person unseen for a while (no candidate: hidden) keeps their track, which stays in the people
