@@ -107,7 +107,7 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (!p.tracker.init(p.cfg.track, p.geo, cfg.fps > 0 ? cfg.fps : 30.0)) return PipelineStatus::bad_parameter;
   // Configuration time: the pickup speed in mm per frame x 16.
   const auto pickup_q4 = static_cast<std::int32_t>(std::lround(cfg.count_pickup_speed_mm_s * 16.0 / (cfg.fps > 0 ? cfg.fps : 30.0)));
-  if (cfg.count_pickup_speed_mm_s < 0) return PipelineStatus::bad_parameter;
+  if (cfg.count_pickup_speed_mm_s < 0 || cfg.count_margin_mm < 0) return PipelineStatus::bad_parameter;
   // The counter's band is the line's hysteresis plus count_margin_mm (the truth's is the line's).
   CountLineDef count_lines[hc::cap::kMaxLines];
   for (int i = 0; i < cfg.n_lines; ++i) {

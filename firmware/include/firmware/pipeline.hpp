@@ -41,7 +41,7 @@ struct PipelineConfig {
   SplitParams split;
   TrackParams track;
   int count_confirm_frames = 1;  // Counter::init's confirm_frames
-  int count_margin_mm = 50;      // added to every line's hysteresis_mm for counting (not for the truth)
+  int count_margin_mm = 50;      // added to every line's hysteresis_mm for counting (not for the truth); < 0: bad_parameter
   int count_pickup_speed_mm_s = 300;  // Counter::init's pickup speed (0 = off), mm/s
   int report_misses = 5;              // TrackReport::reported: at most this many frames predicted only
 };

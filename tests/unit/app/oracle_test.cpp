@@ -260,6 +260,9 @@ std::pair<int, int> ins_standing_then_walking_on(int margin_mm) {
 TEST(EvalOracle, TheCountMarginWaitsForSomeoneStandingJustPastTheBand) {
   EXPECT_EQ(ins_standing_then_walking_on(0), std::make_pair(1, 1));
   EXPECT_EQ(ins_standing_then_walking_on(50), std::make_pair(0, 1));
+  fw::PipelineConfig c = blank_config();
+  c.count_margin_mm = -1;
+  EXPECT_EQ(std::make_unique<fw::Pipeline>()->init(c), fw::PipelineStatus::bad_parameter);
 }
 
 // A person unseen for a while (no candidate: hidden) keeps their track, which stays in the people
