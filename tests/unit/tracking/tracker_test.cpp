@@ -76,6 +76,14 @@ std::unique_ptr<Tracker> make_tracker(TrackParams p = {}) {
   return t;
 }
 
+// A lone walker at (x, 500, 6000) mm, measured on `frames` frames, x moving on by step_mm each.
+void walk(Tracker& t, double& x, double step_mm, int frames) {
+  for (int k = 0; k < frames; ++k, x += step_mm) {
+    const Measurement m = meas_at(x, 500, 6000);
+    t.step(&m, 1);
+  }
+}
+
 int confirmed(const Tracker& t) {
   int n = 0;
   for (int i = 0; i < Tracker::capacity(); ++i) n += t.track(i).used && t.track(i).confirmed;
@@ -123,10 +131,7 @@ std::uint32_t id_after_gap(int reid_frames, int gap_frames, double jump_mm) {
   auto t = make_tracker(p);
   double x = -1500;
   const double step_mm = 40;  // 1.2 m/s at 30 frames/s
-  for (int k = 0; k < 20; ++k, x += step_mm) {
-    const Measurement m = meas_at(x, 500, 6000);
-    t->step(&m, 1);
-  }
+  walk(*t, x, step_mm, 20);
   EXPECT_NE(find_id(*t, 1), nullptr);
   for (int k = 0; k < gap_frames; ++k, x += step_mm) t->step(nullptr, 0);
   EXPECT_EQ(find_id(*t, 1), nullptr);  // given up
@@ -158,10 +163,7 @@ std::vector<std::uint32_t> ids_after_uturn(int takeover_mm, int* rows_used = nul
   auto t = make_tracker(p);
   double x = -1500;
   const double step_mm = 60;  // 1.8 m/s at 30 frames/s
-  for (int k = 0; k < 20; ++k, x += step_mm) {
-    const Measurement m = meas_at(x, 500, 6000);
-    t->step(&m, 1);
-  }
+  walk(*t, x, step_mm, 20);
   int row1 = -1;
   for (int i = 0; i < Tracker::capacity(); ++i)
     if (t->track(i).used && t->track(i).id == 1) row1 = i;
@@ -214,10 +216,7 @@ double follow_after_uturn_in_birth_gate(bool measured_only) {
   p.death_misses = 30;
   auto t = make_tracker(p);
   double x = -1500;
-  for (int k = 0; k < 20; ++k, x += 60) {
-    const Measurement m = meas_at(x, 500, 6000);
-    t->step(&m, 1);
-  }
+  walk(*t, x, 60, 20);
   for (int k = 0; k < 12; ++k) {
     x -= 60;
     const Measurement m = meas_at(x, 500, 6000);
@@ -246,10 +245,7 @@ TEST(TrackTracker, ATrackBornWhileTheOtherWasMeasuredDoesNotTakeItOver) {
   p.takeover_mm = 1200;
   auto t = make_tracker(p);
   double x = -1500;
-  for (int k = 0; k < 20; ++k, x += 40) {
-    const Measurement m = meas_at(x, 500, 6000);
-    t->step(&m, 1);
-  }
+  walk(*t, x, 40, 20);
   {
     const Measurement m[2] = {meas_at(x, 500, 6000), meas_at(x - 800, 500, 6000)};
     t->step(m, 2);
@@ -330,10 +326,7 @@ double jump_to_newcomer(int gate_mm) {
   p.gate_mm = gate_mm;
   auto t = make_tracker(p);
   double x = -1500;
-  for (int k = 0; k < 20; ++k, x += 40) {
-    const Measurement m = meas_at(x, 500, 6000);
-    t->step(&m, 1);
-  }
+  walk(*t, x, 40, 20);
   for (int k = 0; k < 3; ++k, x += 40) t->step(nullptr, 0);
   const double nx = x + 1800;
   for (int k = 0; k < 4; ++k, x += 40) {
