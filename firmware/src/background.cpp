@@ -24,6 +24,7 @@ struct BackgroundModel::State {
   int w = 0, h = 0, c = 0;
   BackgroundParams p;
   int frames_learned = 0;   // frames seen since the last (re)learn start
+  int settle_left = 0;      // frames of settling still to run (settle_row), after learning
   bool learning = true;
   bool seeded = false;      // the first frame has initialised bg
   int global_run = 0;       // consecutive frames with most pixels foreground
@@ -33,6 +34,8 @@ struct BackgroundModel::State {
   std::unique_ptr<std::uint16_t[]> bg_q8, sp_q8;
   std::unique_ptr<std::uint8_t[]> bg8;  // background() image, rows packed
   std::unique_ptr<std::uint8_t[]> exceed, pixel_fg;  // one row of samples: scratch for apply()
+  std::unique_ptr<std::uint8_t[]> alt;                // learning: the challenger per sample (learn_row)
+  std::unique_ptr<std::uint8_t[]> count_bg, count_alt;  // learning: votes per pixel
   bool v4 = false;          // the CPU runs the 512-bit (HC_V4) kernels
 };
 
@@ -57,7 +60,11 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
   s->bg8.reset(new (std::nothrow) std::uint8_t[n]());
   s->exceed.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * channels]);
   s->pixel_fg.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * channels]);
-  if (!s->bg_q8 || !s->sp_q8 || !s->bg8 || !s->exceed || !s->pixel_fg) return false;
+  s->alt.reset(new (std::nothrow) std::uint8_t[n]());
+  s->count_bg.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * height]());
+  s->count_alt.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * height]());
+  if (!s->bg_q8 || !s->sp_q8 || !s->bg8 || !s->exceed || !s->pixel_fg || !s->alt || !s->count_bg || !s->count_alt)
+    return false;
   s->w = width;
   s->h = height;
   s->c = channels;
@@ -79,24 +86,105 @@ struct Lanes {
   typedef std::int16_t S16 __attribute__((vector_size(2 * N)));
 };
 
-// One row while learning: running median (clamped step), spread from clipped deviations.
-HC_VEC void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
-               std::uint8_t* __restrict bg8, int n, bool first, int step_q8, int dev_cap_q8) {
+// The challenger becomes the background (its spread starts again); the old background, the challenger.
+inline void promote_alt(std::uint16_t* bg, std::uint16_t* sp, std::uint8_t* bg8, std::uint8_t* alt,
+                        std::uint8_t* count_bg, std::uint8_t* count_alt, int c) {
+  for (int k = 0; k < c; ++k) {
+    const std::uint8_t old = bg8[k];
+    bg[k] = static_cast<std::uint16_t>(alt[k] << 8);
+    bg8[k] = alt[k];
+    sp[k] = 0;
+    alt[k] = old;
+  }
+  std::swap(*count_bg, *count_alt);
+}
+
+// One row while settling (the learn_frames after learning), at the pixels the learning left weak
+// (fewer than `weak` net votes: a crowd covered them on most frames): the vote goes on, without
+// votes against the background, so that the floor a crowd hid is taken as soon as it has shown
+// itself more often than what was learnt, while a passer-by must stay longer than that. The values
+// themselves are updated by the running model.
+void settle_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+                std::uint8_t* __restrict bg8, std::uint8_t* __restrict alt, std::uint8_t* __restrict count_bg,
+                std::uint8_t* __restrict count_alt, int w, int c, int weak, int match_q8) {
+  for (int x = 0; x < w; ++x) {
+    if (count_bg[x] >= weak) continue;
+    const int o = x * c;
+    bool near_bg = true, near_alt = count_alt[x] > 0;
+    for (int k = 0; k < c; ++k) {
+      const int v = in[o + k] << 8;
+      near_bg = near_bg && std::abs(v - bg[o + k]) <= match_q8;
+      near_alt = near_alt && std::abs(v - (alt[o + k] << 8)) <= match_q8;
+    }
+    if (near_bg) {
+      ++count_bg[x];
+    } else if (near_alt) {
+      for (int k = 0; k < c; ++k) alt[o + k] = static_cast<std::uint8_t>(alt[o + k] + std::clamp(in[o + k] - alt[o + k], -1, 1));
+      if (++count_alt[x] > count_bg[x]) promote_alt(bg + o, sp + o, bg8 + o, alt + o, count_bg + x, count_alt + x, c);
+    } else if (count_alt[x] == 0) {
+      std::memcpy(alt + o, in + o, static_cast<std::size_t>(c));
+      count_alt[x] = 1;
+    } else {
+      --count_alt[x];
+    }
+  }
+}
+
+// One row of pixels while learning. Each pixel keeps two candidates for its background: the
+// background itself (bg, count_bg) and a challenger (alt, count_alt), and votes as Misra and Gries'
+// frequent-items count with two counters: a frame near a candidate (every channel within
+// match_q8) moves it by the running median's clamped step and counts for it; a frame near neither
+// counts against both, and replaces a spent challenger; a challenger with more votes than the
+// background takes its place. The background is then what the pixel showed most often, even when a
+// crowd covers it on most frames with people of many colours, each seen briefly. A running median
+// alone was dragged along by every walker and kept their trails (dense's gallery), and its
+// deviation, learnt as a mean, reached its cap wherever a crowd had walked, which blinded the model
+// for seconds after learning. The spread learns from the frames that matched the background.
+void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, std::uint16_t* __restrict sp,
+               std::uint8_t* __restrict bg8, std::uint8_t* __restrict alt, std::uint8_t* __restrict count_bg,
+               std::uint8_t* __restrict count_alt, int w, int c, bool first, int step_q8, int match_q8) {
   if (first) {
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < w * c; ++i) {
       bg[i] = static_cast<std::uint16_t>(in[i] << 8);
       sp[i] = 0;
       bg8[i] = in[i];
+      alt[i] = in[i];
     }
+    std::memset(count_bg, 1, static_cast<std::size_t>(w));
+    std::memset(count_alt, 0, static_cast<std::size_t>(w));
     return;
   }
-  for (int i = 0; i < n; ++i) {
-    const int diff = (in[i] << 8) - bg[i];
-    const int b = bg[i] + std::clamp(diff, -step_q8, step_q8);
-    bg[i] = static_cast<std::uint16_t>(b);
-    const int ad = std::min(std::abs(diff), dev_cap_q8);
-    sp[i] = static_cast<std::uint16_t>(sp[i] + ((ad - sp[i]) >> 3));
-    bg8[i] = static_cast<std::uint8_t>((b + 128) >> 8);
+  const int step = std::max(1, step_q8 >> 8);  // the challenger is kept in whole grey levels
+  for (int x = 0; x < w; ++x) {
+    const int o = x * c;
+    bool near_bg = true, near_alt = count_alt[x] > 0;
+    for (int k = 0; k < c; ++k) {
+      const int v = in[o + k] << 8;
+      near_bg = near_bg && std::abs(v - bg[o + k]) <= match_q8;
+      near_alt = near_alt && std::abs(v - (alt[o + k] << 8)) <= match_q8;
+    }
+    if (near_bg) {
+      for (int k = 0; k < c; ++k) {
+        const int diff = (in[o + k] << 8) - bg[o + k];
+        bg[o + k] = static_cast<std::uint16_t>(bg[o + k] + std::clamp(diff, -step_q8, step_q8));
+        sp[o + k] = static_cast<std::uint16_t>(sp[o + k] + ((std::abs(diff) - sp[o + k]) >> 3));
+        bg8[o + k] = static_cast<std::uint8_t>((bg[o + k] + 128) >> 8);
+      }
+      if (count_bg[x] < 255) ++count_bg[x];
+      continue;
+    }
+    if (near_alt) {
+      for (int k = 0; k < c; ++k)
+        alt[o + k] = static_cast<std::uint8_t>(alt[o + k] + std::clamp(in[o + k] - alt[o + k], -step, step));
+      if (count_alt[x] < 255) ++count_alt[x];
+    } else if (count_alt[x] == 0) {
+      std::memcpy(alt + o, in + o, static_cast<std::size_t>(c));
+      count_alt[x] = 1;
+    } else {
+      --count_alt[x];
+      if (count_bg[x] > 0) --count_bg[x];
+    }
+    if (count_alt[x] > count_bg[x]) promote_alt(bg + o, sp + o, bg8 + o, alt + o, count_bg + x, count_alt + x, c);
   }
 }
 
@@ -356,12 +444,16 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
                                                        p.learn_frames);
     for (int y = 0; y < s.h; ++y) {
       const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
-      learn_row(frame.row(y), s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, rowlen, first, step_q8,
-                (4 * std::max(p.min_threshold, 1)) << 8);
+      const std::ptrdiff_t px = static_cast<std::ptrdiff_t>(y) * s.w;
+      learn_row(frame.row(y), s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.alt.get() + off,
+                s.count_bg.get() + px, s.count_alt.get() + px, s.w, s.c, first, step_q8, (2 * p.min_threshold) << 8);
       std::memset(fg_mask.row(y), kLabelBackground, static_cast<std::size_t>(s.w));
     }
     s.fg_px = 0;
-    if (++s.frames_learned >= p.learn_frames) s.learning = false;
+    if (++s.frames_learned >= p.learn_frames) {
+      s.learning = false;
+      s.settle_left = p.learn_frames;
+    }
     return;
   }
   // The 512-bit kernels where the CPU has them (same output: integer lanes).
@@ -424,6 +516,7 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
       ++s.global_changes;
       s.global_run = 0;
       s.fg_px = classify_only();
+      s.settle_left = 0;  // the challengers were not scaled
       return;
     }
     if (++s.global_run >= p.global_change_frames) {
@@ -434,6 +527,15 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     s.fg_px = 0;
   } else {
     s.global_run = 0;
+    if (s.settle_left > 0) {
+      --s.settle_left;
+      for (int y = 0; y < s.h; ++y) {
+        const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen, px = static_cast<std::ptrdiff_t>(y) * s.w;
+        settle_row(frame.row(y), s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.alt.get() + off,
+                   s.count_bg.get() + px, s.count_alt.get() + px, s.w, s.c, std::min(255, p.learn_frames / 2),
+                   (2 * p.min_threshold) << 8);
+      }
+    }
   }
 }
 
@@ -540,6 +642,7 @@ void BackgroundModel::relearn() {
   s_->learning = true;
   s_->seeded = false;
   s_->frames_learned = 0;
+  s_->settle_left = 0;
   s_->global_run = 0;
 }
 

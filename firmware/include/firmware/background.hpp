@@ -24,9 +24,11 @@ struct BackgroundParams {
 // `frame` (same size/channels as init) into fg_mask (255 foreground, 0 background) and updates
 // the model; background() is the current estimate in the frame's layout. No allocation after init.
 // While learning (the first learn_frames frames, and after relearn() or a detected global change)
-// the background is seeded from the first frame and then follows a running median whose step
-// shrinks from learn_step to 1/8 level per frame (people walking through do not stick); fg_mask is
-// all 0. Afterwards a pixel is foreground when a channel differs from
+// the background is seeded from the first frame; then each pixel votes between the background and
+// a challenger (the one seen most often wins; each moves by a running median's step, shrinking from
+// learn_step to 1/8 level per frame), so people walking through do not stick; fg_mask is all 0. For
+// learn_frames more frames, pixels whose vote was weak (a crowd hid them) go on voting, so the floor
+// the crowd hid is taken once it has shown itself. Afterwards a pixel is foreground when a channel differs from
 // the background by more than max(min_threshold, k * spread), spread being the pixel's running
 // mean absolute deviation; background pixels update at 2^-rate_shift_bg, foreground ones at
 // 2^-rate_shift_fg, and only background pixels update the spread (Moro's auto-adaptive threshold).

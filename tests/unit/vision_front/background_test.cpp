@@ -89,6 +89,85 @@ TEST(FrontBackground, LearnsWhilePeopleWalkThrough) {
   EXPECT_LT(bad_px(), kW * kH / 200);
 }
 
+// A crowd: a patch of the scene is covered on most learning frames (3 of every 5 slots of 4
+// frames), each time by someone of another colour. The background is what the pixel showed most
+// often, so right after learning the empty scene is background and someone new is seen in full.
+// (A running median alone kept the crowd's trail; a spread learnt as a mean was at its cap there,
+// so people were missed for seconds after learning: dense's gallery, 2026-12-22.)
+TEST(FrontBackground, ACrowdOfManyColoursOnMostFramesIsNotLearnt) {
+  Scene sc;
+  BackgroundModel bm;
+  BackgroundParams p;
+  ASSERT_TRUE(bm.init(kW, kH, 3, p));
+  Img<std::uint8_t> mask(kW, kH);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> colour(0, 255);
+  constexpr int x0 = 16, y0 = 16, x1 = 80, y1 = 56;
+  int r = 0, g = 0, b = 0;
+  for (int i = 0; i < p.learn_frames; ++i) {
+    Img<std::uint8_t> f = sc.frame(0);
+    if (i % 4 == 0) r = colour(rng), g = colour(rng), b = colour(rng);
+    if ((i / 4) % 5 >= 2)
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+          f.at(x, y, 0) = static_cast<std::uint8_t>(r);
+          f.at(x, y, 1) = static_cast<std::uint8_t>(g);
+          f.at(x, y, 2) = static_cast<std::uint8_t>(b);
+        }
+    bm.apply(f.cview(), mask.view());
+  }
+  ASSERT_FALSE(bm.learning());
+  bm.apply(sc.frame(0).cview(), mask.view());
+  EXPECT_LT(count_fg(mask, x0, y0, x1, y1), (x1 - x0) * (y1 - y0) / 100) << "the crowd must not be learnt";
+  // Someone new right after learning, a mid grey 60 levels off the scene's mean: seen in full.
+  Img<std::uint8_t> f = sc.frame(0);
+  for (int y = 30; y < 46; ++y)
+    for (int x = 40; x < 56; ++x)
+      for (int c = 0; c < 3; ++c) f.at(x, y, c) = static_cast<std::uint8_t>(sc.base.at(x, y, c) > 120 ? 60 : 180);
+  bm.apply(f.cview(), mask.view());
+  EXPECT_GT(count_fg(mask, 40, 30, 56, 46), 16 * 16 * 95 / 100) << "the crowd must not inflate the spread";
+}
+
+// Where a crowd hid the floor on most learning frames (someone standing for the first 24, the
+// floor for 8, then a stream of people of other colours) no candidate has a clear majority. Such
+// weak pixels go on voting after learning: the floor is taken within a second of showing itself,
+// where a model that only follows the floor at the foreground rate (1/1024 per frame) keeps the
+// patch foreground for a minute. Someone who stands still after learning where the floor was
+// learnt well stays foreground.
+TEST(FrontBackground, AFloorTheCrowdHidWhileLearningIsTakenOnceItShows) {
+  Scene sc;
+  BackgroundModel bm;
+  BackgroundParams p;
+  ASSERT_TRUE(bm.init(kW, kH, 3, p));
+  ASSERT_EQ(p.learn_frames, 60);
+  Img<std::uint8_t> mask(kW, kH);
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> colour(0, 255);
+  constexpr int x0 = 8, y0 = 8, x1 = 40, y1 = 40;  // the crowd's patch
+  const auto paint = [](Img<std::uint8_t>& f, int xa, int ya, int xb, int yb, int r, int g, int b) {
+    for (int y = ya; y < yb; ++y)
+      for (int x = xa; x < xb; ++x) f.at(x, y, 0) = static_cast<std::uint8_t>(r), f.at(x, y, 1) = static_cast<std::uint8_t>(g),
+                                    f.at(x, y, 2) = static_cast<std::uint8_t>(b);
+  };
+  for (int i = 0; i < p.learn_frames; ++i) {
+    Img<std::uint8_t> f = sc.frame(0);
+    if (i < 24) paint(f, x0, y0, x1, y1, 250, 250, 0);
+    else if (i >= 32) paint(f, x0, y0, x1, y1, colour(rng), colour(rng), colour(rng));
+    bm.apply(f.cview(), mask.view());
+  }
+  ASSERT_FALSE(bm.learning());
+  const int patch = (x1 - x0) * (y1 - y0);
+  for (int i = 0; i < 15; ++i) bm.apply(sc.frame(0).cview(), mask.view());
+  EXPECT_LT(count_fg(mask, x0, y0, x1, y1), patch / 100) << "the floor has shown for 15 frames (1 s)";
+  // A stander after learning, on floor learnt well: still foreground 150 frames (10 s at 15 fps) on.
+  for (int i = 0; i < 150; ++i) {
+    Img<std::uint8_t> f = sc.frame(0);
+    paint(f, 56, 24, 72, 56, 240, 10, 10);
+    bm.apply(f.cview(), mask.view());
+  }
+  EXPECT_GT(count_fg(mask, 56, 24, 72, 56), 16 * 32 * 95 / 100);
+}
+
 TEST(FrontBackground, FollowsSlowDriftAndRecoversFromGainStep) {
   Scene sc;
   BackgroundModel bm;
