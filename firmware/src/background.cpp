@@ -36,6 +36,7 @@ struct BackgroundModel::State {
   std::unique_ptr<std::uint8_t[]> exceed, pixel_fg;  // one row of samples: scratch for apply()
   std::unique_ptr<std::uint8_t[]> alt;                // learning: the challenger per sample (learn_row)
   std::unique_ptr<std::uint8_t[]> count_bg, count_alt;  // learning: votes per pixel
+  std::unique_ptr<std::uint8_t[]> row_weak;            // settling: 1 where the row has a weak pixel
   bool v4 = false;          // the CPU runs the 512-bit (HC_V4) kernels
 };
 
@@ -63,7 +64,9 @@ bool BackgroundModel::init(int width, int height, int channels, const Background
   s->alt.reset(new (std::nothrow) std::uint8_t[n]());
   s->count_bg.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * height]());
   s->count_alt.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(width) * height]());
-  if (!s->bg_q8 || !s->sp_q8 || !s->bg8 || !s->exceed || !s->pixel_fg || !s->alt || !s->count_bg || !s->count_alt)
+  s->row_weak.reset(new (std::nothrow) std::uint8_t[static_cast<std::size_t>(height)]());
+  if (!s->bg_q8 || !s->sp_q8 || !s->bg8 || !s->exceed || !s->pixel_fg || !s->alt || !s->count_bg || !s->count_alt ||
+      !s->row_weak)
     return false;
   s->w = width;
   s->h = height;
@@ -85,6 +88,9 @@ struct Lanes {
   typedef std::int8_t S8 __attribute__((vector_size(N)));
   typedef std::int16_t S16 __attribute__((vector_size(2 * N)));
 };
+
+// A pixel whose background won the learning vote by fewer net votes than this is weak: it settles.
+inline int settle_weak_votes(const BackgroundParams& p) { return std::min(255, p.learn_frames / 2); }
 
 // The challenger becomes the background (its spread starts again); the old background, the challenger.
 inline void promote_alt(std::uint16_t* bg, std::uint16_t* sp, std::uint8_t* bg8, std::uint8_t* alt,
@@ -453,6 +459,12 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     if (++s.frames_learned >= p.learn_frames) {
       s.learning = false;
       s.settle_left = p.learn_frames;
+      // Which rows have weak pixels: settling skips the others (a scene learnt empty costs nothing).
+      const int weak = settle_weak_votes(p);
+      for (int y = 0; y < s.h; ++y) {
+        const std::uint8_t* cb = s.count_bg.get() + static_cast<std::ptrdiff_t>(y) * s.w;
+        s.row_weak[y] = std::any_of(cb, cb + s.w, [weak](std::uint8_t v) { return v < weak; }) ? 1 : 0;
+      }
     }
     return;
   }
@@ -530,9 +542,10 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
     if (s.settle_left > 0) {
       --s.settle_left;
       for (int y = 0; y < s.h; ++y) {
+        if (!s.row_weak[y]) continue;
         const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen, px = static_cast<std::ptrdiff_t>(y) * s.w;
         settle_row(frame.row(y), s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.alt.get() + off,
-                   s.count_bg.get() + px, s.count_alt.get() + px, s.w, s.c, std::min(255, p.learn_frames / 2),
+                   s.count_bg.get() + px, s.count_alt.get() + px, s.w, s.c, settle_weak_votes(p),
                    (2 * p.min_threshold) << 8);
       }
     }
