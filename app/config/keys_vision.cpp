@@ -7,7 +7,7 @@ namespace hc::app {
 
 static const KeyDesc kVisionKeys[] = {
     {"vision.background.learn_frames", KeyType::integer, "60", 1, 100000, nullptr,
-     "frames the background is learnt for at start, after relearn and after a global change, frames"},
+     "frames the background is learnt for (each pixel votes for what it shows most often) at start, after relearn and after a global change; for as many frames more, pixels a crowd hid while learning go on voting, frames"},
     {"vision.background.rate_shift_bg", KeyType::integer, "5", 0, 15, nullptr,
      "background pixels move 2^-n of the way to the frame per frame (5 = 1/32)"},
     {"vision.background.rate_shift_fg", KeyType::integer, "10", 0, 15, nullptr,
