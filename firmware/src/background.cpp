@@ -92,6 +92,21 @@ struct Lanes {
 // A pixel whose background won the learning vote by fewer net votes than this is weak: it settles.
 inline int settle_weak_votes(const BackgroundParams& p) { return std::min(255, p.learn_frames / 2); }
 
+// Whether a pixel (c samples) is near the background and near the challenger: every channel within match_q8.
+struct Near {
+  bool bg, alt;
+};
+inline Near near_candidates(const std::uint8_t* in, const std::uint16_t* bg, const std::uint8_t* alt, int c, bool has_alt,
+                            int match_q8) {
+  Near n{true, has_alt};
+  for (int k = 0; k < c; ++k) {
+    const int v = in[k] << 8;
+    n.bg = n.bg && std::abs(v - bg[k]) <= match_q8;
+    n.alt = n.alt && std::abs(v - (alt[k] << 8)) <= match_q8;
+  }
+  return n;
+}
+
 // The challenger becomes the background (its spread starts again); the old background, the challenger.
 inline void promote_alt(std::uint16_t* bg, std::uint16_t* sp, std::uint8_t* bg8, std::uint8_t* alt,
                         std::uint8_t* count_bg, std::uint8_t* count_alt, int c) {
@@ -116,12 +131,7 @@ void settle_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg,
   for (int x = 0; x < w; ++x) {
     if (count_bg[x] >= weak) continue;
     const int o = x * c;
-    bool near_bg = true, near_alt = count_alt[x] > 0;
-    for (int k = 0; k < c; ++k) {
-      const int v = in[o + k] << 8;
-      near_bg = near_bg && std::abs(v - bg[o + k]) <= match_q8;
-      near_alt = near_alt && std::abs(v - (alt[o + k] << 8)) <= match_q8;
-    }
+    const auto [near_bg, near_alt] = near_candidates(in + o, bg + o, alt + o, c, count_alt[x] > 0, match_q8);
     if (near_bg) {
       ++count_bg[x];
     } else if (near_alt) {
@@ -163,12 +173,7 @@ void learn_row(const std::uint8_t* __restrict in, std::uint16_t* __restrict bg, 
   const int step = std::max(1, step_q8 >> 8);  // the challenger is kept in whole grey levels
   for (int x = 0; x < w; ++x) {
     const int o = x * c;
-    bool near_bg = true, near_alt = count_alt[x] > 0;
-    for (int k = 0; k < c; ++k) {
-      const int v = in[o + k] << 8;
-      near_bg = near_bg && std::abs(v - bg[o + k]) <= match_q8;
-      near_alt = near_alt && std::abs(v - (alt[o + k] << 8)) <= match_q8;
-    }
+    const auto [near_bg, near_alt] = near_candidates(in + o, bg + o, alt + o, c, count_alt[x] > 0, match_q8);
     if (near_bg) {
       for (int k = 0; k < c; ++k) {
         const int diff = (in[o + k] << 8) - bg[o + k];
