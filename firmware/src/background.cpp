@@ -89,6 +89,10 @@ struct Lanes {
   typedef std::int16_t S16 __attribute__((vector_size(2 * N)));
 };
 
+// A frame votes for a candidate within this of it in every channel: twice the smallest threshold
+// (24 levels by default), never under 8 levels, so that a min_threshold of 0 still tolerates noise.
+inline int vote_match_q8(const BackgroundParams& p) { return std::max(2 * p.min_threshold, 8) << 8; }
+
 // A pixel whose background won the learning vote by fewer net votes than this is weak: it settles.
 inline int settle_weak_votes(const BackgroundParams& p) { return std::min(255, p.learn_frames / 2); }
 
@@ -457,7 +461,7 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
       const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen;
       const std::ptrdiff_t px = static_cast<std::ptrdiff_t>(y) * s.w;
       learn_row(frame.row(y), s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.alt.get() + off,
-                s.count_bg.get() + px, s.count_alt.get() + px, s.w, s.c, first, step_q8, (2 * p.min_threshold) << 8);
+                s.count_bg.get() + px, s.count_alt.get() + px, s.w, s.c, first, step_q8, vote_match_q8(p));
       std::memset(fg_mask.row(y), kLabelBackground, static_cast<std::size_t>(s.w));
     }
     s.fg_px = 0;
@@ -551,7 +555,7 @@ void BackgroundModel::apply(ImageView<const std::uint8_t> frame, ImageView<std::
         const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * rowlen, px = static_cast<std::ptrdiff_t>(y) * s.w;
         settle_row(frame.row(y), s.bg_q8.get() + off, s.sp_q8.get() + off, s.bg8.get() + off, s.alt.get() + off,
                    s.count_bg.get() + px, s.count_alt.get() + px, s.w, s.c, settle_weak_votes(p),
-                   (2 * p.min_threshold) << 8);
+                   vote_match_q8(p));
       }
     }
   }
