@@ -45,6 +45,16 @@ int count_fg(const Img<std::uint8_t>& m, int x0 = 0, int y0 = 0, int x1 = kW, in
   return n;
 }
 
+// Paints the box [xa, xb) x [ya, yb) of a colour frame one colour (someone flat-coloured).
+void paint(Img<std::uint8_t>& f, int xa, int ya, int xb, int yb, int r, int g, int b) {
+  for (int y = ya; y < yb; ++y)
+    for (int x = xa; x < xb; ++x) {
+      f.at(x, y, 0) = static_cast<std::uint8_t>(r);
+      f.at(x, y, 1) = static_cast<std::uint8_t>(g);
+      f.at(x, y, 2) = static_cast<std::uint8_t>(b);
+    }
+}
+
 TEST(FrontBackground, LearnsThenDetectsAnObject) {
   Scene sc;
   BackgroundModel bm;
@@ -107,13 +117,7 @@ TEST(FrontBackground, ACrowdOfManyColoursOnMostFramesIsNotLearnt) {
   for (int i = 0; i < p.learn_frames; ++i) {
     Img<std::uint8_t> f = sc.frame(0);
     if (i % 4 == 0) r = colour(rng), g = colour(rng), b = colour(rng);
-    if ((i / 4) % 5 >= 2)
-      for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x) {
-          f.at(x, y, 0) = static_cast<std::uint8_t>(r);
-          f.at(x, y, 1) = static_cast<std::uint8_t>(g);
-          f.at(x, y, 2) = static_cast<std::uint8_t>(b);
-        }
+    if ((i / 4) % 5 >= 2) paint(f, x0, y0, x1, y1, r, g, b);
     bm.apply(f.cview(), mask.view());
   }
   ASSERT_FALSE(bm.learning());
@@ -144,11 +148,6 @@ TEST(FrontBackground, AFloorTheCrowdHidWhileLearningIsTakenOnceItShows) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> colour(0, 255);
   constexpr int x0 = 8, y0 = 8, x1 = 40, y1 = 40;  // the crowd's patch
-  const auto paint = [](Img<std::uint8_t>& f, int xa, int ya, int xb, int yb, int r, int g, int b) {
-    for (int y = ya; y < yb; ++y)
-      for (int x = xa; x < xb; ++x) f.at(x, y, 0) = static_cast<std::uint8_t>(r), f.at(x, y, 1) = static_cast<std::uint8_t>(g),
-                                    f.at(x, y, 2) = static_cast<std::uint8_t>(b);
-  };
   for (int i = 0; i < p.learn_frames; ++i) {
     Img<std::uint8_t> f = sc.frame(0);
     if (i < 24) paint(f, x0, y0, x1, y1, 250, 250, 0);
