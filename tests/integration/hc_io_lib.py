@@ -31,9 +31,20 @@ def skip(msg):
     sys.exit(77)
 
 
+def _ephemeral_low():
+    try:
+        with open("/proc/sys/net/ipv4/ip_local_port_range") as f:
+            return int(f.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 32768
+
+
 def free_port():
+    # Below the kernel's ephemeral range: a probe to a port in that range that nobody listens on
+    # can connect to itself (TCP simultaneous open), which looks like a server that is up.
+    hi = min(40000, _ephemeral_low() - 1)
     for _ in range(50):
-        p = random.randint(20000, 40000)
+        p = random.randint(min(20000, hi - 1000), hi)
         with socket.socket() as s:
             try:
                 s.bind(("127.0.0.1", p))
@@ -109,8 +120,9 @@ def wait_port(port, proc, timeout_s=10):
         if proc.poll() is not None:
             fail("headcount exited early with %s" % proc.returncode)
         try:
-            with socket.create_connection(("127.0.0.1", port), timeout=0.5):
-                return
+            with socket.create_connection(("127.0.0.1", port), timeout=0.5) as s:
+                if s.getsockname() != s.getpeername():  # a self-connection is not the server
+                    return
         except OSError:
             time.sleep(0.05)
     fail("Modbus TCP port %d never opened" % port)
