@@ -42,7 +42,7 @@ static const KeyDesc kTrackingKeys[] = {
     {"vision.label.person_width_mm", KeyType::integer, "550", 100, 2000, nullptr,
      "width one piece of a split region stands for, mm"},
     {"vision.label.split_depth_mm", KeyType::integer, "600", 0, 10000, nullptr,
-     "a region whose upper rows are farther than its lower rows by more than this is a person behind another: cut where the two depths separate best, mm (0 = never)"},
+     "a region whose upper rows are farther than its lower rows by more than this, measured along the floor (the first count line's floor plane), is a person behind another: cut where the two depths separate best, mm (0 = never)"},
     {"vision.label.side_depth_mm", KeyType::integer, "600", 0, 10000, nullptr,
      "a region whose left and right columns differ in depth by more than this is two people side by side, one partly in front: cut at the column where the two depths separate best, mm (0 = never)"},
     {"vision.label.side_min_step_px", KeyType::real, "0.375", 0, 16, nullptr,

@@ -86,6 +86,26 @@ std::int64_t depth_mm_q4(const StereoGeometry& g, std::int32_t d_q4) {
   return bf_q16 / (std::int64_t{4096} * d_q4);
 }
 
+// Distance along the floor from the camera to the point seen at row v_q4 (1/16 px) of the image's
+// centre column with disparity d_q4 (> 0), mm: the point's component along the horizontal forward
+// direction fwd = normalise(z - (z . up) up). A level camera (up = -y) gives z itself.
+std::int64_t floor_range_mm_q4(const StereoGeometry& g, const std::int32_t up_q12[3], std::int32_t v_q4,
+                               std::int32_t d_q4) {
+  const std::int64_t z = depth_mm_q4(g, d_q4);
+  const std::int64_t y = g.baseline_q8 * (v_q4 - g.cy_q4) / (std::int64_t{256} * d_q4);  // y = b (v - v0) / d
+  // fwd = (0, 0, 1) - up_z up, unnormalised (x 4096^2): (-up_z up_x, -up_z up_y, 4096^2 - up_z^2);
+  // the x term is dropped (the centre column: x = 0).
+  const std::int64_t uz = up_q12[2];
+  const std::int64_t fy = -uz * up_q12[1], fz = std::int64_t{4096} * 4096 - uz * uz;
+  const std::int64_t norm2 = fy * fy + fz * fz;  // |fwd|^2 without the x term (camera roll is small)
+  if (norm2 <= 0) return z;
+  // |fwd| by Newton's integer square root from max(|fy|, fz), at most a factor sqrt(2)
+  // below it: six steps are exact. (A camera looking straight down has no forward: z itself.)
+  std::int64_t norm = std::max(std::abs(fy), fz);
+  for (int i = 0; i < 6; ++i) norm = (norm + norm2 / norm) / 2;
+  return (y * fy + z * fz) / norm;
+}
+
 }  // namespace
 
 int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
@@ -177,8 +197,18 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
     const std::int32_t lower_q4 =
         static_cast<std::int32_t>((sum_q4[rows] - sum_q4[best_k]) / (cnt[rows] - cnt[best_k]));
     if (upper_q4 <= 0 || lower_q4 <= upper_q4) continue;
-    // Depth of each part, z = b f / d; the upper part must be farther by split_depth_mm.
-    if (depth_mm_q4(g, upper_q4) - depth_mm_q4(g, lower_q4) < p.split_depth_mm) continue;
+    // Each part's distance along the floor at its mean row; the upper part must be farther by
+    // split_depth_mm (camera z would hide part of the gap under a tilt: split.hpp).
+    std::int64_t row_sum_up = 0, row_sum_lo = 0;
+    for (int k = 0; k < rows; ++k) (k < best_k ? row_sum_up : row_sum_lo) += std::int64_t{k} * (cnt[k + 1] - cnt[k]);
+    const auto mean_v_q4 = [&](std::int64_t row_sum, std::int32_t c) {
+      return static_cast<std::int32_t>((row_sum * 16 + c / 2) / c) + r.min_v * 16;
+    };
+    const std::int32_t up_v_q4 = mean_v_q4(row_sum_up, cnt[best_k]);
+    const std::int32_t lo_v_q4 = mean_v_q4(row_sum_lo, cnt[rows] - cnt[best_k]);
+    if (floor_range_mm_q4(g, p.up_q12, up_v_q4, upper_q4) - floor_range_mm_q4(g, p.up_q12, lo_v_q4, lower_q4) <
+        p.split_depth_mm)
+      continue;
     // Each part: its own rows, and the pixels there nearer its own mean than the other's (the rest,
     // e.g. the one behind seen beside the head of the one in front, are left out: cleaner centres).
     const int tol_q4 = std::max(1, (lower_q4 - upper_q4) / 2);

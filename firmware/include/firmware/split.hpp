@@ -18,7 +18,11 @@ namespace hc::fw {
 // 0.5 px). Under a camera tilted down, one person's disparity *grows* toward the top of the image
 // (the head is nearer than the feet along the optical axis); a person behind is farther and higher
 // in the image. So a region whose upper rows are farther than its lower rows by more than
-// split_depth_mm is two people, cut at the row where that step is largest.
+// split_depth_mm is two people, cut at the row where the two depths separate best. "Farther" is
+// measured along the floor (the horizontal distance from the camera, with up_q12): under a tilt the
+// visible upper body of the one behind is nearer in camera z than their centre, which hid up to
+// half of a 700 mm gap from a comparison in z; along the floor one upright person's rows all lie
+// within a body depth of each other.
 //
 // Why the third cut: two people side by side but at different depths, the nearer one partly in
 // front of the farther one, are one region when the matcher's window smears a ramp of disparities
@@ -36,6 +40,9 @@ struct SplitParams {
   int side_depth_mm = 600;    // left and right columns differ in depth by more than this: two people (0 = never)
   int side_min_step_q4 = 6;   // ... and in disparity by at least this, 1/16 px
   int min_piece_px = 40;      // each part of a depth cut has at least this many pixels
+  // The world's up direction in the camera frame, unit x 4096 (LabelParams::up_q12; level camera:
+  // camera -y). The depth cut compares distances along the floor, perpendicular to it.
+  std::int32_t up_q12[3] = {0, -4096, 0};
 };
 inline constexpr int kMaxPieces = 6;
 inline constexpr int kDepthCutMinHeightMm = 1200;  // shorter regions (box height at their depth) are not tried
@@ -52,5 +59,6 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
 // (else the region is left whole). Returns the new count. No allocation.
 int split_depth_sides(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                       Region* regions, int n, int capacity);
+
 
 }  // namespace hc::fw

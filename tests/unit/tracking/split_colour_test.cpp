@@ -1,6 +1,7 @@
 // tests/unit/tracking/split_colour_test.cpp — region splitting between people side by side; a region's mean colour.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -220,6 +221,78 @@ TEST(Split, OnePersonUnderATiltedCameraIsNotCutBySide) {
   p.side_depth_mm = 600;
   Region regions[4] = {whole(img)};
   EXPECT_EQ(split_depth_sides(kGeo, img.view(), p, regions, 1, 4), 1);
+}
+
+// A scene rendered from real geometry: a camera 4 m above the floor tilted down 30 deg (f = 200 px,
+// so 1 px is 30 mm at 6 m) looks at upright people, each the front face of a box 450 mm wide,
+// sampled every 5 mm and z-buffered into a disparity image (1/16 px).
+struct TiltedScene {
+  static constexpr double kTiltDeg = 30, kCameraHeightMm = 4000, kFocalPx = 200, kBaselineMm = 120;
+  DispImage img;
+  std::vector<double> zbuf = std::vector<double>(kW * kH, 1e18);
+  static double c() { return std::cos(kTiltDeg * M_PI / 180); }
+  static double s() { return std::sin(kTiltDeg * M_PI / 180); }
+  // A person standing at floor distance forward_mm, lateral x_mm, height_mm tall.
+  void person(double x_mm, double forward_mm, double height_mm) {
+    for (double hx = -225; hx <= 225; hx += 5)
+      for (double hz = 0; hz <= height_mm; hz += 5) {
+        // camera frame: x right, y down, z along the optical axis; up = (0, -c, -s), fwd = (0, -s, c)
+        const double X = x_mm + hx, up = hz - kCameraHeightMm;
+        const double y = -s() * forward_mm - c() * up, z = c() * forward_mm - s() * up;
+        const int u = static_cast<int>(std::lround(100 + kFocalPx * X / z));
+        const int v = static_cast<int>(std::lround(60 + kFocalPx * y / z));
+        if (u < 0 || u >= kW || v < 0 || v >= kH || z >= zbuf[v * kW + u]) continue;
+        zbuf[v * kW + u] = z;
+        img.px[v * kW + u] = static_cast<std::uint16_t>(std::lround(16 * kBaselineMm * kFocalPx / z));
+      }
+  }
+  static StereoGeometry geometry() { return StereoGeometry::make(kBaselineMm, kFocalPx, 100, 60); }
+  static void set_up(SplitParams& p) {
+    p.up_q12[0] = 0;
+    p.up_q12[1] = static_cast<std::int32_t>(std::lround(-4096 * c()));
+    p.up_q12[2] = static_cast<std::int32_t>(std::lround(-4096 * s()));
+  }
+};
+
+TEST(Split, UnderATiltTheOneBehindIsCutByTheirDistanceAlongTheFloor) {
+  // A child (1.1 m) 6.0 m away along the floor, an adult (1.8 m) 700 mm behind them: the adult's
+  // head and shoulders show above the child. In camera z the visible parts are under 600 mm apart
+  // (the adult's upper body is nearer along the tilted axis than their feet); along the floor they
+  // are 700 mm apart.
+  TiltedScene sc;
+  sc.person(0, 6700, 1800);
+  sc.person(0, 6000, 1100);
+  const StereoGeometry g = TiltedScene::geometry();
+  SplitParams p;
+  p.split_depth_mm = 600;
+  p.tolerance_q4 = 24;
+  Region level[4] = {whole(sc.img)};
+  EXPECT_EQ(split_depth_layers(g, sc.img.view(), p, level, 1, 4), 1)
+      << "compared in camera z (a level camera's up), the gap is under 600 mm";
+  TiltedScene::set_up(p);
+  Region regions[4] = {whole(sc.img)};
+  ASSERT_EQ(split_depth_layers(g, sc.img.view(), p, regions, 1, 4), 2);
+  // regions[0] is the lower (nearer) part: the child; regions[1] the adult's upper body.
+  const auto z_of = [](const Region& r) { return 16.0 * TiltedScene::kBaselineMm * TiltedScene::kFocalPx * 16 / r.disparity_q8; };
+  const double z_child_mid = TiltedScene::c() * 6000 - TiltedScene::s() * (550 - 4000);
+  EXPECT_NEAR(z_of(regions[0]), z_child_mid, 150);
+  EXPECT_GT(z_of(regions[1]), z_of(regions[0]) + 200);
+  EXPECT_LT(regions[1].cog_v_q4, regions[0].cog_v_q4);
+}
+
+TEST(Split, AnUprightPersonUnderATiltIsNotCutAlongTheFloor) {
+  // One adult 6 m away: head to feet their disparity grows by a third (the head is 0.9 m nearer in
+  // camera z), but along the floor every row is at 6 m.
+  TiltedScene sc;
+  sc.person(0, 6000, 1800);
+  SplitParams p;
+  p.split_depth_mm = 600;
+  p.side_depth_mm = 600;
+  TiltedScene::set_up(p);
+  p.tolerance_q4 = 40;  // every row is a member, head to feet
+  Region regions[4] = {whole(sc.img)};
+  EXPECT_EQ(split_depth_layers(TiltedScene::geometry(), sc.img.view(), p, regions, 1, 4), 1);
+  EXPECT_EQ(split_depth_sides(TiltedScene::geometry(), sc.img.view(), p, regions, 1, 4), 1);
 }
 
 }  // namespace
