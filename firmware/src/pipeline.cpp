@@ -91,7 +91,8 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   p.geo = StereoGeometry::make(cfg.baseline_mm, cfg.focal_px, cfg.cx_px, cfg.cy_px);
   if (cfg.n_lines > 0) {
     set_up_from_floor(cfg.lines[0], p.cfg.label);
-    for (int k = 0; k < 3; ++k) p.cfg.track.up_q12[k] = p.cfg.split.up_q12[k] = p.cfg.label.up_q12[k];
+    for (int k = 0; k < 3; ++k) p.cfg.track.up_q12[k] = p.cfg.label.up_q12[k];
+    set_floor_forward(p.cfg.label.up_q12, p.cfg.split);
   }
   if (cfg.bg_depth_max_range_mm > 0)  // disparity of the farthest background the depth test judges
     p.cfg.bg_depth.min_background_q4 =

@@ -87,26 +87,28 @@ std::int64_t depth_mm_q4(const StereoGeometry& g, std::int32_t d_q4) {
 }
 
 // Distance along the floor from the camera to the point seen at row v_q4 (1/16 px) of the image's
-// centre column with disparity d_q4 (> 0), mm: the point's component along the horizontal forward
-// direction fwd = normalise(z - (z . up) up). A level camera (up = -y) gives z itself.
-std::int64_t floor_range_mm_q4(const StereoGeometry& g, const std::int32_t up_q12[3], std::int32_t v_q4,
+// centre column with disparity d_q4 (> 0), mm: its component along floor_fwd (the x term is
+// dropped: the centre column, x = 0). A level camera gives z itself.
+std::int64_t floor_range_mm_q4(const StereoGeometry& g, const SplitParams::FloorForward& f, std::int32_t v_q4,
                                std::int32_t d_q4) {
   const std::int64_t z = depth_mm_q4(g, d_q4);
   const std::int64_t y = g.baseline_q8 * (v_q4 - g.cy_q4) / (std::int64_t{256} * d_q4);  // y = b (v - v0) / d
-  // fwd = (0, 0, 1) - up_z up, unnormalised (x 4096^2): (-up_z up_x, -up_z up_y, 4096^2 - up_z^2);
-  // the x term is dropped (the centre column: x = 0).
-  const std::int64_t uz = up_q12[2];
-  const std::int64_t fy = -uz * up_q12[1], fz = std::int64_t{4096} * 4096 - uz * uz;
-  const std::int64_t norm2 = fy * fy + fz * fz;  // |fwd|^2 without the x term (camera roll is small)
-  if (norm2 <= 0) return z;
-  // |fwd| by Newton's integer square root from max(|fy|, fz), at most a factor sqrt(2)
-  // below it: six steps are exact. (A camera looking straight down has no forward: z itself.)
-  std::int64_t norm = std::max(std::abs(fy), fz);
-  for (int i = 0; i < 6; ++i) norm = (norm + norm2 / norm) / 2;
-  return (y * fy + z * fz) / norm;
+  return (y * f.fy + z * f.fz) / f.norm;
 }
 
 }  // namespace
+
+void set_floor_forward(const std::int32_t up_q12[3], SplitParams& p) {
+  // fwd = (0, 0, 1) - up_z up, x 4096^2: (-up_z up_x, -up_z up_y, 4096^2 - up_z^2); its length by
+  // Newton's integer square root from max(|fy|, fz), at most a factor sqrt(2) below it.
+  const std::int64_t uz = up_q12[2];
+  const std::int64_t fy = -uz * up_q12[1], fz = std::int64_t{4096} * 4096 - uz * uz;
+  const std::int64_t norm2 = fy * fy + fz * fz;
+  if (norm2 <= 0) return;
+  std::int64_t norm = std::max(std::abs(fy), fz);
+  for (int i = 0; i < 6; ++i) norm = (norm + norm2 / norm) / 2;
+  p.floor_fwd = {fy, fz, norm};
+}
 
 int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                        Region* regions, int n, int capacity) {
@@ -206,7 +208,7 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
     };
     const std::int32_t up_v_q4 = mean_v_q4(row_sum_up, cnt[best_k]);
     const std::int32_t lo_v_q4 = mean_v_q4(row_sum_lo, cnt[rows] - cnt[best_k]);
-    if (floor_range_mm_q4(g, p.up_q12, up_v_q4, upper_q4) - floor_range_mm_q4(g, p.up_q12, lo_v_q4, lower_q4) <
+    if (floor_range_mm_q4(g, p.floor_fwd, up_v_q4, upper_q4) - floor_range_mm_q4(g, p.floor_fwd, lo_v_q4, lower_q4) <
         p.split_depth_mm)
       continue;
     // Each part: its own rows, and the pixels there nearer its own mean than the other's (the rest,

@@ -19,7 +19,7 @@ namespace hc::fw {
 // (the head is nearer than the feet along the optical axis); a person behind is farther and higher
 // in the image. So a region whose upper rows are farther than its lower rows by more than
 // split_depth_mm is two people, cut at the row where the two depths separate best. "Farther" is
-// measured along the floor (the horizontal distance from the camera, with up_q12): under a tilt the
+// measured along the floor (the horizontal distance from the camera, floor_fwd): under a tilt the
 // visible upper body of the one behind is nearer in camera z than their centre, which hid up to
 // half of a 700 mm gap from a comparison in z; along the floor one upright person's rows all lie
 // within a body depth of each other.
@@ -40,15 +40,23 @@ struct SplitParams {
   int side_depth_mm = 600;    // left and right columns differ in depth by more than this: two people (0 = never)
   int side_min_step_q4 = 6;   // ... and in disparity by at least this, 1/16 px
   int min_piece_px = 40;      // each part of a depth cut has at least this many pixels
-  // The world's up direction in the camera frame, unit x 4096 (LabelParams::up_q12; level camera:
-  // camera -y). The depth cut compares distances along the floor, perpendicular to it.
-  std::int32_t up_q12[3] = {0, -4096, 0};
+  // The horizontal forward direction in the camera frame, (0, fy, fz) / norm: the optical axis
+  // with the world's up taken out (set_floor_forward; a level camera: the axis itself). The depth
+  // cut compares distances along it.
+  struct FloorForward {
+    std::int64_t fy = 0, fz = 1, norm = 1;
+  } floor_fwd;
 };
 inline constexpr int kMaxPieces = 6;
 inline constexpr int kDepthCutMinHeightMm = 1200;  // shorter regions (box height at their depth) are not tried
 
 // Rewrites regions[0..n) in place and appends the extra pieces while capacity allows (a region
 // that cannot be split within capacity is left whole). Returns the new count. No allocation.
+// Configuration time: floor_fwd from the world's up direction in the camera frame (unit x 4096,
+// LabelParams::up_q12): z - (z . up) up, without its x term (camera roll is small). A camera looking
+// straight down keeps the axis.
+void set_floor_forward(const std::int32_t up_q12[3], SplitParams& p);
+
 int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                        Region* regions, int n, int capacity);
 // The depth cut (above): each region at most once; the upper part is appended while capacity
@@ -59,6 +67,5 @@ int split_depth_layers(const StereoGeometry& g, ImageView<const std::uint16_t> d
 // (else the region is left whole). Returns the new count. No allocation.
 int split_depth_sides(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                       Region* regions, int n, int capacity);
-
 
 }  // namespace hc::fw

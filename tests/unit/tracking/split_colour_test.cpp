@@ -248,9 +248,9 @@ struct TiltedScene {
   }
   static StereoGeometry geometry() { return StereoGeometry::make(kBaselineMm, kFocalPx, 100, 60); }
   static void set_up(SplitParams& p) {
-    p.up_q12[0] = 0;
-    p.up_q12[1] = static_cast<std::int32_t>(std::lround(-4096 * c()));
-    p.up_q12[2] = static_cast<std::int32_t>(std::lround(-4096 * s()));
+    const std::int32_t up_q12[3] = {0, static_cast<std::int32_t>(std::lround(-4096 * c())),
+                                    static_cast<std::int32_t>(std::lround(-4096 * s()))};
+    set_floor_forward(up_q12, p);
   }
 };
 
