@@ -35,6 +35,11 @@ add_test(NAME lint.firmware_includes COMMAND bash ${CMAKE_SOURCE_DIR}/ci/check_f
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(lint.firmware_includes PROPERTIES LABELS "unit;lint")
 
+# Tests make scratch files only through the helpers that remove them (tests/support/temp_dir.hpp & co.).
+add_test(NAME lint.tests_temp_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_temp_files.sh
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(lint.tests_temp_files PROPERTIES LABELS "unit;lint")
+
 if(HC_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

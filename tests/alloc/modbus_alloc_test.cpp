@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "../support/temp_dir.hpp"
 #include "../unit/io/running_source.hpp"
 #include "alloc_counter.hpp"
 #include "appliance.hpp"
@@ -105,8 +106,8 @@ TEST(SteadyState, ModbusTcpServerAllocatesNothingPerRequest) {
 // The appliance loop with every building interface on (Modbus TCP, GPIO relay + LED, storage
 // at a short interval): the vision thread, after_frame() included, allocates nothing.
 TEST(SteadyState, BuildingIoAfterFrameAllocatesNothing) {
-  char dir[] = "/tmp/hc-alloc-io-XXXXXX";
-  ASSERT_NE(mkdtemp(dir), nullptr);
+  hc::test::TempDir tmp("hc-alloc-io-");  // storage.dir; first, so it outlives the appliance
+  const std::string dir = tmp.path();
   hc::app::Config cfg;
   std::string err;
   const std::vector<std::string> sets = {"camera.fps=240", "status.enabled=false", "console.device=none",
@@ -124,8 +125,7 @@ TEST(SteadyState, BuildingIoAfterFrameAllocatesNothing) {
   EXPECT_EQ(frames, 120);
   EXPECT_EQ(n, 0u) << "allocations on the vision thread in 120 frames with the building interfaces on";
   app->shutdown();
-  std::string rm = std::string("rm -rf ") + dir;
-  EXPECT_EQ(std::system(rm.c_str()), 0);
+  EXPECT_TRUE(tmp.remove());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/temp_dir.hpp"
 #include "alloc_counter.hpp"
 #include "appliance.hpp"
 #include "cli.hpp"
@@ -67,7 +68,8 @@ std::unique_ptr<hc::app::Appliance> start(const std::vector<std::string>& extra)
 // The board's own camera (host-sim) and the whole pipeline: 1,000 frames after warm-up, zero
 // allocations on the vision thread.
 TEST(SteadyState, ApplianceLoopAllocatesNothing) {
-  auto app = start({});
+  const hc::test::TempDir store("hc_alloc_state_");  // not the board's storage.dir, shared by every run
+  auto app = start({"storage.dir=" + store.path()});
   ASSERT_TRUE(app);
   for (int i = 0; i < 50; ++i) ASSERT_NE(app->step(), hc::app::StepResult::end_of_stream);
   arm_allocation_counter();
@@ -81,8 +83,9 @@ TEST(SteadyState, ApplianceLoopAllocatesNothing) {
 
 // The same at 320x240, where frames are cheap enough to compare peak RSS after 1,000 and 10,000.
 TEST(SteadyState, PeakRssFlatFrom1000To10000Frames) {
+  const hc::test::TempDir store("hc_alloc_state_");  // not the board's storage.dir, shared by every run
   auto app = start({"camera.width=320", "camera.height=240", "camera.focal_px=256.75", "camera.cx=159.5",
-                    "camera.cy=119.5", "run.max_disparity=32"});
+                    "camera.cy=119.5", "run.max_disparity=32", "storage.dir=" + store.path()});
   ASSERT_TRUE(app);
   for (int i = 0; i < 1000; ++i) app->step();
   const std::uint64_t rss_1000 = hc::app::peak_rss_kb();

@@ -1,6 +1,7 @@
 # tests/integration/hc_io_lib.py — shared helpers for the building-interface integration tests (Modbus, console, persistence).
 import os
 import random
+import shutil
 import socket
 import struct
 import subprocess
@@ -90,6 +91,7 @@ def read_records(dirpath):
 
 
 _procs = []
+_temp_dirs = []
 
 
 def _kill_all():
@@ -99,7 +101,21 @@ def _kill_all():
             p.wait()
 
 
+def _remove_temp_dirs():
+    for d in _temp_dirs:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def temp_dir(prefix):
+    """A new directory from tempfile.mkdtemp, removed with all it holds when the test exits, passed or
+    failed (fail(), skip() and uncaught exceptions included); after _kill_all, so nothing writes into it then."""
+    d = tempfile.mkdtemp(prefix=prefix)
+    _temp_dirs.append(d)
+    return d
+
+
 import atexit  # noqa: E402
+atexit.register(_remove_temp_dirs)  # atexit runs last registered first: this one after _kill_all
 atexit.register(_kill_all)  # fail() exits: never leave a headcount running behind a failed test
 
 

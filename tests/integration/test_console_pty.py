@@ -2,17 +2,15 @@
 import os
 import pty
 import random
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 import tty
 
 sys.path.insert(0, os.path.dirname(__file__))
 import hc_io_lib as L  # noqa: E402
 
-tmp = tempfile.mkdtemp(prefix="hc-console-")
+tmp = L.temp_dir("hc-console-")  # removed at exit, pass or fail
 master, slave = pty.openpty()
 tty.setraw(slave)
 slave_path = os.ttyname(slave)
@@ -168,5 +166,4 @@ finally:
     rc = L.stop(proc)
 if rc != 0:
     L.fail("exit status %d (stdio EOF run)" % rc)
-shutil.rmtree(tmp, ignore_errors=True)
 print("ok")

@@ -35,7 +35,11 @@ def main():
     if not os.path.exists(TOOL):
         print(f"SKIP: {TOOL} missing")
         return 77
-    d = tempfile.mkdtemp(prefix="hc_ce_")
+    with tempfile.TemporaryDirectory(prefix="hc_ce_") as d:  # removed however check() ends
+        return check(d)
+
+
+def check(d):
     os.makedirs(f"{d}/r/truth")
     with open(f"{d}/r/site.conf", "w") as f:
         f.write("# test\n")

@@ -1,11 +1,9 @@
 # tests/integration/test_counter_crash.py — SIGKILL at random moments (>= 50 trials): totals never decrease, records never corrupt, at most one persistence interval lost.
 import os
 import random
-import shutil
 import signal
 import socket
 import sys
-import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -16,7 +14,7 @@ INTERVAL_S = 0.1
 BUDGET_S = float(os.environ.get("HC_CRASH_BUDGET_S", "75"))  # bounded in time whatever happens
 CAMERA = os.environ.get("HC_CRASH_CAMERA", "")  # e.g. "sim" once the simulated scene counts people
 
-tmp = tempfile.mkdtemp(prefix="hc-crash-")
+tmp = L.temp_dir("hc-crash-")  # removed at exit, pass or fail
 store = os.path.join(tmp, "store")
 SEED = [(1000, 2000), (5, 6)]
 L.seed(store, SEED, seq=1, slot="a")
@@ -110,4 +108,3 @@ if not ge(final, safe_floor):
     L.fail("final restore %s below floor %s" % (final, safe_floor))
 print("ok: %d SIGKILL trials in %.1f s (%s); final totals %s; counts grew during the run: %s" %
       (TRIALS, time.time() - t_start, kinds, final, grew))
-shutil.rmtree(tmp, ignore_errors=True)

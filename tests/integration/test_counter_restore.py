@@ -1,16 +1,14 @@
 # tests/integration/test_counter_restore.py — a corrupt counter record is reported (status bit 4, log) and the other slot restores the totals; a clean stop saves.
 import os
-import shutil
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 import hc_io_lib as L  # noqa: E402
 
-tmp = tempfile.mkdtemp(prefix="hc-restore-")
+tmp = L.temp_dir("hc-restore-")  # removed at exit, pass or fail
 store = os.path.join(tmp, "store")
 L.seed(store, [(100, 200), (1, 2)], seq=5, slot="a")
 good_b = L.encode_record(6, [(110, 210), (1, 2)])
@@ -72,5 +70,4 @@ try:
         L.fail("unusable storage dir: status 0x%x, expected running + storage fault" % st[0])
 finally:
     L.stop(proc)
-shutil.rmtree(tmp, ignore_errors=True)
 print("ok")

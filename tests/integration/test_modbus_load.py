@@ -1,11 +1,9 @@
 # tests/integration/test_modbus_load.py — max TCP clients polling at 20 Hz while the pipeline runs: frame rate under load, refusal of one more, service after.
 # Short in make test (HC_LOAD_SECONDS, default 5); ci/bench.d/modbus_load.sh runs it for 60 s and reports the figure.
 import os
-import shutil
 import socket
 import struct
 import sys
-import tempfile
 import threading
 import time
 
@@ -20,7 +18,7 @@ except ImportError:
 SECONDS = float(os.environ.get("HC_LOAD_SECONDS", "4"))
 CLIENTS = int(os.environ.get("HC_LOAD_CLIENTS", "8"))
 RATE_HZ = 20.0
-tmp = tempfile.mkdtemp(prefix="hc-load-")
+tmp = L.temp_dir("hc-load-")  # removed at exit, pass or fail
 port = L.free_port()
 # camera.fps=240 (above what the pipeline sustains here): the loop runs flat out, so any time Modbus takes from it shows as a lower frame rate.
 proc = L.start(["modbus.tcp.port=%d" % port, "storage.dir=" + os.path.join(tmp, "s"), "camera.fps=240", "modbus.tcp.max_clients=%d" % CLIENTS,
@@ -154,5 +152,4 @@ finally:
     rc = L.stop(proc)
 if rc != 0:
     L.fail("exit status %d" % rc)
-shutil.rmtree(tmp, ignore_errors=True)
 print("ok")

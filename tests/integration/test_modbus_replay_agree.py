@@ -1,11 +1,9 @@
 # tests/integration/test_modbus_replay_agree.py — Modbus (and the console) report the same per-line totals as `headcount replay --counts` of the same scenario.
 import json
 import os
-import shutil
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -15,7 +13,7 @@ FRAMES = int(os.environ.get("HC_AGREE_FRAMES", "60"))
 SCENARIO = os.path.join(L.SRC, "board/host-sim/scenarios/sparse.ini")
 if not os.path.exists(SCENARIO):
     L.skip("scenario %s not present" % SCENARIO)
-tmp = tempfile.mkdtemp(prefix="hc-agree-")
+tmp = L.temp_dir("hc-agree-")  # removed at exit, pass or fail
 rep = os.path.join(tmp, "replay")
 p = subprocess.run([L.HEADCOUNT, "sim", "--scenario", SCENARIO, "--out", rep, "--frames", str(FRAMES), "--no-truth"],
                    capture_output=True, text=True)
@@ -85,5 +83,4 @@ for i, name in enumerate(names):
         L.fail("console counts %s disagree with Modbus %s" % (counts, found))
 if all(a == 0 and b == 0 for a, b in ref_lines):
     print("note: the scenario produced no crossings with this build's pipeline; the agreement is on zeros")
-shutil.rmtree(tmp, ignore_errors=True)
 print("ok")

@@ -4,7 +4,6 @@ import shutil
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -14,7 +13,7 @@ for tool in ("socat", "mbpoll"):
     if not shutil.which(tool):
         L.skip(tool + " is not installed")
 
-tmp = tempfile.mkdtemp(prefix="hc-mbrtu-")
+tmp = L.temp_dir("hc-mbrtu-")  # removed at exit, pass or fail
 a, b = os.path.join(tmp, "ttyA"), os.path.join(tmp, "ttyB")
 socat = subprocess.Popen(["socat", "pty,raw,echo=0,link=" + a, "pty,raw,echo=0,link=" + b],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -96,5 +95,4 @@ finally:
     socat.wait()
 if rc != 0:
     L.fail("headcount exit status %d" % rc)
-shutil.rmtree(tmp, ignore_errors=True)
 print("ok")

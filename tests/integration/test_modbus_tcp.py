@@ -4,7 +4,6 @@ import socket
 import struct
 import subprocess
 import sys
-import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -19,7 +18,7 @@ import shutil  # noqa: E402
 if not shutil.which("mbpoll"):
     L.skip("mbpoll is not installed")
 
-tmp = tempfile.mkdtemp(prefix="hc-mbtcp-")
+tmp = L.temp_dir("hc-mbtcp-")  # removed at exit, pass or fail
 store = os.path.join(tmp, "store")
 L.seed(store, [(1234, 567), (70000, 9)])  # restored at start: known, non-zero counts to read back
 port = L.free_port()
@@ -172,5 +171,4 @@ if rc != 0:
 recs = L.read_records(store)
 if not recs or any(r is None for r in recs.values()):
     L.fail("a counter record is invalid after a clean stop: %s" % recs)
-shutil.rmtree(tmp, ignore_errors=True)
 print("ok")

@@ -5,7 +5,8 @@
 . "$(dirname "$0")/lib.sh"
 cd "$HC_SOURCE_DIR"
 for sig in TERM INT; do
-  "$HEADCOUNT" run --board board/host-sim 2>"$TMP/err" >"$TMP/out" </dev/null &
+  # storage.dir: the counters go in $TMP (removed on exit), not the board's storage.dir, shared by every run.
+  "$HEADCOUNT" run --board board/host-sim --set "storage.dir=$TMP/store" 2>"$TMP/err" >"$TMP/out" </dev/null &
   pid=$!
   frame=0
   for _ in $(seq 1 300); do

@@ -12,6 +12,7 @@
 
 #include "commands/oracle_candidates.hpp"
 #include "firmware/pipeline.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hc::app {
 namespace {
@@ -128,7 +129,8 @@ TEST(EvalOracle, ArgumentIsOneOrTwoNonNegativeNumbers) {
 
 // A truth file with a box no image can hold is refused with its file and line, and the oracle with it.
 TEST(EvalOracle, ABrokenTruthBoxIsAnErrorWithFileAndLine) {
-  const std::string dir = std::filesystem::temp_directory_path() / ("hc_oracle_" + std::to_string(::getpid()));
+  const hc::test::TempDir tmp("hc_oracle_");
+  const std::string dir = tmp.path();
   std::filesystem::create_directories(dir + "/truth");
   const auto write = [&](const char* row) {
     std::FILE* f = std::fopen((dir + "/truth/tracks.csv").c_str(), "w");
@@ -153,7 +155,6 @@ TEST(EvalOracle, ABrokenTruthBoxIsAnErrorWithFileAndLine) {
     EXPECT_FALSE(use_oracle_candidates(o, OracleParams{}, err));
     EXPECT_FALSE(o.candidates) << "no candidate source on a refused truth";
   }
-  std::filesystem::remove_all(dir);
 }
 
 // A grey-image pipeline of the camera above, and its blank frame.

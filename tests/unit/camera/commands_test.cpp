@@ -13,6 +13,7 @@
 #include "fake/fake_backends.hpp"
 #include "imageio/image_io.hpp"
 #include "pattern/pattern_camera.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hc::app {
 namespace {
@@ -25,10 +26,6 @@ int run(const char* name, int (*fn)(int, char**), std::vector<std::string> a) {
   for (auto& s : a) argv.push_back(s.data());
   argv.push_back(nullptr);
   return fn(static_cast<int>(a.size()), argv.data());
-}
-
-std::string tmpdir(const char* tag) {
-  return "/tmp/hc_cam_cmd_" + std::string(tag) + "_" + std::to_string(getpid());
 }
 
 void rm_rf(const std::string& d) { (void)std::system(("rm -rf '" + d + "'").c_str()); }
@@ -46,8 +43,8 @@ bool exists(const std::string& p) { return access(p.c_str(), F_OK) == 0; }
 // the same mosaics (the dc1394 driver's path), and the left/right byte order kept.
 TEST(CamCommands, DecodeBb2InterleavedBayerToReplay) {
   const int w = 64, h = 48, frames = 3;
-  const std::string in = tmpdir("bb2") + ".raw", out = tmpdir("bb2");
-  rm_rf(out);
+  const hc::test::TempDir tmp("hc_cam_cmd_bb2_");
+  const std::string in = tmp.file("bb2.raw"), out = tmp.file("bb2");
   std::vector<Bytes> L, R;
   {
     std::ofstream f(in, std::ios::binary);
@@ -97,14 +94,12 @@ TEST(CamCommands, DecodeBb2InterleavedBayerToReplay) {
   drivers::Image g;
   ASSERT_TRUE(read_png(out + "/left/000000.png", g));
   EXPECT_EQ(g.channels, 1);
-  rm_rf(out);
-  std::remove(in.c_str());
 }
 
 TEST(CamCommands, DecodeSideBySideGrey) {
   const int w = 20, h = 10;
-  const std::string in = tmpdir("sbs") + ".raw", out = tmpdir("sbs");
-  rm_rf(out);
+  const hc::test::TempDir tmp("hc_cam_cmd_sbs_");
+  const std::string in = tmp.file("sbs.raw"), out = tmp.file("sbs");
   Bytes frame(2 * w * h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < 2 * w; ++x) frame[static_cast<std::size_t>(y) * 2 * w + x] = static_cast<std::uint8_t>(x < w ? x + y : 200 - x - y);
@@ -119,24 +114,23 @@ TEST(CamCommands, DecodeSideBySideGrey) {
   ASSERT_EQ(a.width, w);
   EXPECT_EQ(a.pixels8[static_cast<std::size_t>(3) * w + 5], 8);        // x + y
   EXPECT_EQ(b.pixels8[static_cast<std::size_t>(3) * w + 5], 200 - 25 - 3);  // 200 - (w + x) - y
-  rm_rf(out);
-  std::remove(in.c_str());
 }
 
 TEST(CamCommands, DecodeUsageErrors) {
+  const hc::test::TempDir tmp("hc_cam_cmd_none_");
   EXPECT_EQ(run("decode", cmd_decode, {"--format", "mjpeg", "--width", "2", "--height", "2", "--in", "x", "--out", "y"}), 2);
   EXPECT_EQ(run("decode", cmd_decode, {"--format", "sbs-yuyv", "--width", "3", "--height", "2", "--in", "x", "--out", "y"}), 2);
   EXPECT_EQ(run("decode", cmd_decode, {"--format", "sbs-grey", "--width", "4", "--height", "2", "--in", "x"}), 2);
   EXPECT_EQ(run("decode", cmd_decode,
                 {"--format", "sbs-grey", "--width", "4", "--height", "2", "--in", "x", "--out", "y", "--bayer", "RGGB"}), 2);
   EXPECT_EQ(run("decode", cmd_decode,
-                {"--format", "sbs-grey", "--width", "4", "--height", "2", "--in", "/nonexistent/raw", "--out", tmpdir("none")}), 1);
+                {"--format", "sbs-grey", "--width", "4", "--height", "2", "--in", "/nonexistent/raw", "--out", tmp.file("none")}), 1);
 }
 
 // record from the pattern camera: the PNGs are exactly the frames the driver produced.
 TEST(CamCommands, RecordWritesTheCameraFramesAsReplay) {
-  const std::string out = tmpdir("rec");
-  rm_rf(out);
+  const hc::test::TempDir tmp("hc_cam_cmd_rec_");
+  const std::string out = tmp.file("rec");
   ASSERT_EQ(run("record", cmd_record,
                 {"--board", std::string(HC_SOURCE_DIR) + "/board/host-sim", "--out", out, "--frames", "4", "--set",
                  "camera.driver=pattern", "--set", "camera.width=96", "--set", "camera.height=64", "--set", "camera.fps=0",
@@ -171,7 +165,6 @@ TEST(CamCommands, RecordWritesTheCameraFramesAsReplay) {
   // No camera behind the rpi4-bb2 board here: a clear failure, exit 1.
   EXPECT_EQ(run("record", cmd_record, {"--board", std::string(HC_SOURCE_DIR) + "/board/rpi4-bb2", "--out", out, "--frames", "1"}), 1);
   EXPECT_EQ(run("record", cmd_record, {"--board", std::string(HC_SOURCE_DIR) + "/board/host-sim", "--out", out}), 2);
-  rm_rf(out);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "factory_camera.hpp"
 #include "fake/fake_backends.hpp"
 #include "rectify/rectify.hpp"
+#include "support/temp_dir.hpp"
 #include "v4l2/v4l2_camera.hpp"
 
 namespace hc::drivers {
@@ -129,7 +130,8 @@ TEST(CamDevice, WrapperKeysBuildTheWrappersOrExplainWhyNot) {
   c.K2 = {505, 0, 318, 0, 503, 242, 0, 0, 1};
   c.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   c.T = {-110, 0, 0};
-  const std::string path = "/tmp/hc_cam_device_calib_" + std::to_string(getpid()) + ".yml";
+  const hc::test::TempDir tmp("hc_cam_device_");
+  const std::string path = tmp.file("calib.yml");
   ASSERT_TRUE(drivers::write_calibration(path, c, err)) << err;
   cfg = board_config({"camera.calibration=" + path});
   auto cam = make_camera(cfg, clock, err);
@@ -142,7 +144,6 @@ TEST(CamDevice, WrapperKeysBuildTheWrappersOrExplainWhyNot) {
   cfg = board_config({"camera.calibration=" + path, "camera.width=320", "camera.height=240"});
   EXPECT_FALSE(make_camera(cfg, clock, err));
   EXPECT_NE(err.find("640x480"), std::string::npos) << err;
-  std::remove(path.c_str());
 }
 
 // A paced camera whose frame period is at least camera.timeout_ms would time out on every other

@@ -12,6 +12,7 @@
 #include "fake/fake_backends.hpp"
 #include "faulty/faulty_camera.hpp"
 #include "pattern/pattern_camera.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hc::app {
 namespace {
@@ -22,6 +23,7 @@ using drivers::FaultSchedule;
 using drivers::FaultyCamera;
 
 struct Rig {
+  hc::test::TempDir store{"hc_cam_fault_"};  // storage.dir; first, so destroyed after app
   drivers::FakeClock clock;
   std::unique_ptr<Appliance> app;
   FaultyCamera* cam = nullptr;  // owned by app
@@ -31,7 +33,7 @@ struct Rig {
 bool start(Rig& rig, const FaultSchedule& schedule, std::uint32_t timeout_ms = 1000) {
   Config cfg;
   std::string err;
-  const std::string dir = "/tmp/hc_cam_fault_" + std::to_string(getpid());
+  const std::string dir = rig.store.path();
   const std::vector<std::string> sets = {
       "camera.width=160", "camera.height=120", "camera.focal_px=128.4", "camera.cx=79.5", "camera.cy=59.5",
       "run.max_disparity=16", "camera.fps=15", "camera.format=gray8", "status.enabled=false", "modbus.tcp.port=0",

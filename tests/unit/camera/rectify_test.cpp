@@ -16,6 +16,7 @@
 #include "fake/fake_backends.hpp"
 #include "rectify/rectify.hpp"
 #include "rectify/rectify_camera.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hc::drivers {
 namespace {
@@ -155,14 +156,11 @@ TEST(CamRectify, RejectsBadCalibration) {
   EXPECT_FALSE(compute_rectification(c, r, err));
 }
 
-std::string temp_path(const char* name) {
-  return std::string("/tmp/hc_cam_test_") + std::to_string(getpid()) + "_" + name;
-}
-
 TEST(CamRectify, CalibrationFileRoundTripAndStereoCalibSplitFiles) {
   const StereoCalibration c = test_calibration(640, 480, true, true);
   std::string err;
-  const std::string p = temp_path("calib.yml");
+  const hc::test::TempDir tmp("hc_cam_test_");
+  const std::string p = tmp.file("calib.yml");
   ASSERT_TRUE(write_calibration(p, c, err)) << err;
   StereoCalibration back;
   ASSERT_TRUE(read_calibration(p, back, err)) << err;
@@ -170,11 +168,10 @@ TEST(CamRectify, CalibrationFileRoundTripAndStereoCalibSplitFiles) {
   EXPECT_EQ(back.height, 480);
   for (int i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(back.R[i], c.R[i]);
   for (int i = 0; i < 8; ++i) EXPECT_DOUBLE_EQ(back.D2[i], c.D2[i]);
-  std::remove(p.c_str());
 
   // stereo_calib's output: intrinsics.yml (M1, D1, M2, D2 with 5 or 14 coefficients) and
   // extrinsics.yml (R, T, ...), no image size.
-  const std::string pi = temp_path("intrinsics.yml"), pe = temp_path("extrinsics.yml");
+  const std::string pi = tmp.file("intrinsics.yml"), pe = tmp.file("extrinsics.yml");
   {
     std::ofstream f(pi);
     f << "%YAML:1.0\nM1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 520., 0., 322., 0., 518., 236., 0., 0., 1. ]\n"
@@ -194,8 +191,6 @@ TEST(CamRectify, CalibrationFileRoundTripAndStereoCalibSplitFiles) {
   // Only one of the two files: R and T are missing.
   EXPECT_FALSE(read_calibration(pi, s, err));
   EXPECT_NE(err.find("R (3x3)"), std::string::npos) << err;
-  std::remove(pi.c_str());
-  std::remove(pe.c_str());
 }
 
 TEST(CamRectify, MalformedOrMissingFileIsAnError) {
@@ -203,14 +198,14 @@ TEST(CamRectify, MalformedOrMissingFileIsAnError) {
   std::string err;
   EXPECT_FALSE(read_calibration("/nonexistent/calib.yml", s, err));
   EXPECT_NE(err.find("cannot open"), std::string::npos);
-  const std::string p = temp_path("bad.yml");
+  const hc::test::TempDir tmp("hc_cam_test_");
+  const std::string p = tmp.file("bad.yml");
   {
     std::ofstream f(p);
     f << "%YAML:1.0\nK1: [ this is : not { a matrix\n";
   }
   EXPECT_FALSE(read_calibration(p, s, err));
   EXPECT_FALSE(err.empty());
-  std::remove(p.c_str());
 }
 
 // A calibration file in stereo_calib's YAML with K1 replaced by `k1` (the text after "K1:") and
@@ -227,14 +222,13 @@ std::string calib_yaml(const std::string& k1, const std::string& extra = "") {
 const char* const kGoodK1 = " !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 520., 0., 322., 0., 518., 236., 0., 0., 1. ]\n";
 
 bool read_text(const std::string& text, const char* name, StereoCalibration& s, std::string& err) {
-  const std::string p = temp_path(name);
+  const hc::test::TempDir tmp("hc_cam_test_");
+  const std::string p = tmp.file(name);
   {
     std::ofstream f(p);
     f << text;
   }
-  const bool ok = read_calibration(p, s, err);
-  std::remove(p.c_str());
-  return ok;
+  return read_calibration(p, s, err);
 }
 
 TEST(CamRectify, CalibrationMatrixDeclaringAHugeSizeIsAnErrorNotAnAllocation) {
@@ -292,13 +286,13 @@ TEST(CamRectify, OversizedCalibrationFileIsRefusedUnread) {
 TEST(CamRectify, CalibrationParseErrorIsOneLineWithFileAndLine) {
   StereoCalibration s;
   std::string err;
-  const std::string p = temp_path("parse.yml");
+  const hc::test::TempDir tmp("hc_cam_test_");
+  const std::string p = tmp.file("parse.yml");
   {
     std::ofstream f(p);
     f << "%YAML:1.0\nK1: [ 1, 2 3 ]\n";
   }
   EXPECT_FALSE(read_calibration(p, s, err));
-  std::remove(p.c_str());
   // OpenCV 4.6 puts "FILE(LINE): what" in the exception's function name; e.msg added its own
   // source path and a newline.
   EXPECT_EQ(err.rfind(p + "(2): ", 0), 0u) << err;
@@ -320,7 +314,8 @@ TEST(CamRectify, CalibrationThatBreaksOpenCvsParserIsAnErrorNotAnException) {
 TEST(CamRectify, CalibrationThatHangsOpenCvsParserIsAnErrorNotAHang) {
   // OpenCV 4.6's YAML parser never returns on this file (found by tests/fuzz/fuzz_calibration.cpp);
   // the appliance hung at start-up on it. read_calibration must give up within its 2 s.
-  const std::string p = temp_path("hang.yml");
+  hc::test::TempDir tmp("hc_cam_test_");
+  const std::string p = tmp.file("hang.yml");
   {
     std::ofstream f(p);
     f << "%YAML:1.0\n s:3\n5, -\n";
@@ -332,12 +327,11 @@ TEST(CamRectify, CalibrationThatHangsOpenCvsParserIsAnErrorNotAHang) {
     return std::make_pair(ok, err);
   });
   if (done.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
-    std::remove(p.c_str());
+    tmp.remove();  // _Exit runs no destructors
     std::fprintf(stderr, "FAILED: read_calibration did not return within 10 s\n");
     std::_Exit(1);  // the parse cannot be stopped, and the future would wait for it for ever
   }
   const auto [ok, err] = done.get();
-  std::remove(p.c_str());
   EXPECT_FALSE(ok);
   EXPECT_NE(err.find("did not finish"), std::string::npos) << err;
 }

@@ -20,6 +20,7 @@
 #include "replay/replay_camera.hpp"
 #include "replay/replay_writer.hpp"
 #include "sim/scenario.hpp"
+#include "support/temp_dir.hpp"
 
 namespace hc::app {
 namespace {
@@ -102,11 +103,12 @@ TEST(CamSimPath, RectifiedDistortedSimulatorMatchesSimulatorGroundTruth) {
           .toRotationMatrix();
   c.T = {-120.0, 0.8, -1.2};
   std::string err;
-  const std::string path = "/tmp/hc_cam_sim_calib_" + std::to_string(getpid()) + ".yml";
+  const hc::test::TempDir tmp("hc_cam_sim_");
+  const std::string path = tmp.file("calib.yml");
   ASSERT_TRUE(hc::drivers::write_calibration(path, c, err)) << err;
   // The built-in atrium without sensor noise: noise is independent per pixel and would measure
   // the interpolation's smoothing, not the geometry.
-  const std::string scen = "/tmp/hc_cam_sim_scenario_" + std::to_string(getpid()) + ".txt";
+  const std::string scen = tmp.file("scenario.txt");
   {
     std::FILE* f = std::fopen(scen.c_str(), "w");
     ASSERT_TRUE(f);
@@ -165,15 +167,13 @@ TEST(CamSimPath, RectifiedDistortedSimulatorMatchesSimulatorGroundTruth) {
   std::printf("rectify(distort(sim)) vs sim, central 80%%: mean |diff| left %.2f right %.2f (p99 %d, %d), unrectified "
               "%.2f (p99 %d); smoothed: left %.2f right %.2f (p99 %d, %d), unrectified %.2f (p99 %d)\n",
               mean_l, mean_r, p99_l, p99_r, mean_raw, p99_raw, sm_l, sm_r, sp_l, sp_r, sm_raw, sp_raw);
-  std::remove(path.c_str());
-  std::remove(scen.c_str());
 }
 
 // The fault test over the replay driver: a recorded clip, looped, unplugged and stalled
 // repeatedly through the appliance; every fault is detected and counting resumes.
 TEST(CamSimPath, FaultsOverTheReplayDriver) {
-  const std::string dir = "/tmp/hc_cam_replay_" + std::to_string(getpid());
-  (void)std::system(("rm -rf '" + dir + "'").c_str());
+  const hc::test::TempDir tmp("hc_cam_replay_");  // first: outlives the appliance below
+  const std::string dir = tmp.file("replay");
   hal::CameraInfo info;
   info.width = 160;
   info.height = 120;
@@ -228,7 +228,6 @@ TEST(CamSimPath, FaultsOverTheReplayDriver) {
   EXPECT_EQ(app.faults().camera_timeouts, 50u);
   EXPECT_GE(frames, 100u * 5u);
   app.shutdown();
-  (void)std::system(("rm -rf '" + dir + "' '" + dir + "-state'").c_str());
 }
 
 }  // namespace

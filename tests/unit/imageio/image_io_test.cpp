@@ -11,16 +11,11 @@
 
 #include "imageio/image_io.hpp"
 #include "replay/replay_writer.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
 using hc::drivers::Image;
-
-std::string temp_dir() {
-  char tmpl[] = "/tmp/hc_imageio_XXXXXX";
-  const char* d = ::mkdtemp(tmpl);
-  return d != nullptr ? std::string(d) : std::string("/tmp");
-}
 
 std::vector<std::uint8_t> pattern8(int w, int h, int c) {
   std::vector<std::uint8_t> v(static_cast<std::size_t>(w * h * c));
@@ -29,7 +24,8 @@ std::vector<std::uint8_t> pattern8(int w, int h, int c) {
 }
 
 TEST(ImageIo, Png8RoundTripRgbAndGrey) {
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_imageio_");
+  const std::string dir = tmp.path();
   for (int c : {1, 3}) {
     const auto px = pattern8(33, 17, c);
     std::string err;
@@ -46,7 +42,8 @@ TEST(ImageIo, Png8RoundTripRgbAndGrey) {
 }
 
 TEST(ImageIo, Png16AndPgm16RoundTrip) {
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_imageio_");
+  const std::string dir = tmp.path();
   Image src;
   src.width = 20;
   src.height = 9;
@@ -73,7 +70,8 @@ TEST(ImageIo, Png16AndPgm16RoundTrip) {
 }
 
 TEST(ImageIo, PpmRoundTripAndReadIntoConverts) {
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_imageio_");
+  const std::string dir = tmp.path();
   const auto rgb = pattern8(16, 8, 3);
   std::string err;
   ASSERT_TRUE(hc::drivers::write_image8(dir + "/c.ppm", 16, 8, 3, rgb.data(), 48, err)) << err;
@@ -101,7 +99,8 @@ TEST(ImageIo, PpmRoundTripAndReadIntoConverts) {
 }
 
 TEST(ImageIo, ReadIntoRejectsWrongSizeAndSmallBuffer) {
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_imageio_");
+  const std::string dir = tmp.path();
   const auto px = pattern8(10, 10, 3);
   std::string err;
   ASSERT_TRUE(hc::drivers::write_image8(dir + "/x.png", 10, 10, 3, px.data(), 30, err)) << err;
@@ -114,7 +113,8 @@ TEST(ImageIo, ReadIntoRejectsWrongSizeAndSmallBuffer) {
 }
 
 TEST(ImageIo, MalformedFilesFailCleanly) {
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_imageio_");
+  const std::string dir = tmp.path();
   std::string err;
   Image img;
   EXPECT_FALSE(hc::drivers::read_image(dir + "/missing.png", img, err));
@@ -149,7 +149,8 @@ TEST(ImageIo, MalformedFilesFailCleanly) {
 TEST(ImageIo, LyingHeaderCostsNoPixelMemory) {
   // A few bytes whose header claims a large image fail before the pixels are allocated (a
   // 20-byte "P5 65535 65535 255" asked for 4 GB: found by tests/fuzz/fuzz_image_io.cpp).
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_imageio_");
+  const std::string dir = tmp.path();
   std::string err;
   for (const char* text : {"P5\n8000 8000\n255\nshort", "P6\n3000 3000\n65535\nshort"}) {
     std::FILE* f = std::fopen((dir + "/lie.pgm").c_str(), "wb");
@@ -187,7 +188,8 @@ TEST(ImageIo, LyingHeaderCostsNoPixelMemory) {
 }
 
 TEST(ImageIo, ArenaReaderMatchesTheLibpngReaderAndReportsAFullArena) {
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_imageio_");
+  const std::string dir = tmp.path();
   const auto px = pattern8(640, 480, 3);
   std::string err;
   ASSERT_TRUE(hc::drivers::write_image8(dir + "/big.png", 640, 480, 3, px.data(), 1920, err)) << err;

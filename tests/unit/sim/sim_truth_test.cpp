@@ -16,6 +16,7 @@
 #include "replay/replay_writer.hpp"
 #include "sim/scene.hpp"
 #include "sim/sim_camera.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -266,14 +267,9 @@ TEST(SimTruth, ZoneOccupancyCountsPeopleWhoseCogIsInTheBox) {
   EXPECT_GT(scene.zone_occupancy(0), 10);
 }
 
-std::string temp_dir() {
-  char tmpl[] = "/tmp/hc_simtest_XXXXXX";
-  const char* d = ::mkdtemp(tmpl);
-  return d != nullptr ? std::string(d) : std::string("/tmp");
-}
-
 TEST(SimReplay, HeadcountSimWritesAReplayThatPlaysBackFrameExact) {
-  const std::string out = temp_dir() + "/rep";
+  const hc::test::TempDir tmp("hc_simtest_");
+  const std::string out = tmp.file("rep");
   std::string scen = std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/sparse.ini";
   std::vector<std::string> argv_s = {"sim", "--scenario", scen, "--out", out, "--frames", "4"};
   std::vector<char*> argv;
@@ -378,7 +374,8 @@ TEST(SimReplay, ReplayCameraReportsMissingOrBrokenDirectories) {
   hc::drivers::ReplayCamera none("/nonexistent/dir", false, false, hc::hal::PixelFormat::rgb8, clock);
   EXPECT_NE(none.open(), hc::hal::Status::ok);
   EXPECT_FALSE(none.last_error().empty());
-  const std::string dir = temp_dir();
+  const hc::test::TempDir tmp("hc_simtest_");
+  const std::string dir = tmp.path();
   std::FILE* f = std::fopen((dir + "/calib.ini").c_str(), "w");
   std::fputs("width = 8\nheight = 8\nfocal_px = 10\ncx = 3.5\ncy = 3.5\n", f);  // no baseline_mm
   std::fclose(f);

@@ -10,18 +10,12 @@
 
 #include "commands/commands.hpp"
 #include "imageio/image_io.hpp"
+#include "support/temp_dir.hpp"
 #include "unit/vision_front/front_util.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path temp_dir(const char* tag) {
-  fs::path p = fs::temp_directory_path() / (std::string("hc_front_") + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
 
 int run(std::vector<std::string> args) {
   std::vector<char*> argv;
@@ -33,7 +27,8 @@ int run(std::vector<std::string> args) {
 }
 
 TEST(FrontCommands, DisparityFullFrameAndMasked) {
-  const fs::path d = temp_dir("disp");
+  const hc::test::TempDir tmp("hc_front_disp_");
+  const fs::path d = tmp.path();
   hc::test::Texture t(21);
   const int w = 120, h = 90;
   std::vector<std::uint8_t> l(w * h * 3), r(w * h * 3), m(w * h, 0);
@@ -72,11 +67,11 @@ TEST(FrontCommands, DisparityFullFrameAndMasked) {
   EXPECT_EQ(run({"disparity", "--left", (d / "l.ppm").string(), "--right", (d / "r.png").string(), "--max-disp", "x",
                  "--out", (d / "o.pgm").string()}),
             2);
-  fs::remove_all(d);
 }
 
 TEST(FrontCommands, DisparityFullFrameFillIsOnByDefaultAndOffWithMasksOrTheKey) {
-  const fs::path d = temp_dir("fill");
+  const hc::test::TempDir tmp("hc_front_fill_");
+  const fs::path d = tmp.path();
   hc::test::Texture t(5);
   const int w = 96, h = 72;
   std::vector<std::uint8_t> l(w * h), r(w * h), m(w * h, 0), all(w * h, 255);
@@ -117,11 +112,11 @@ TEST(FrontCommands, DisparityFullFrameFillIsOnByDefaultAndOffWithMasksOrTheKey) 
   // Subtraction stereo (masks) is never filled: outside the mask stays empty.
   EXPECT_EQ(masked.pixels16[5 * w + 5], 0);
   EXPECT_EQ(masked.pixels16[10 * w + 50], 0);
-  if (!::testing::Test::HasFailure()) fs::remove_all(d);
 }
 
 TEST(FrontCommands, SegmentWritesCdnetLabelsPerFrame) {
-  const fs::path in = temp_dir("seg_in"), out = temp_dir("seg_out");
+  const hc::test::TempDir tmp_in("hc_front_seg_in_"), tmp_out("hc_front_seg_out_");
+  const fs::path in = tmp_in.path(), out = tmp_out.path();
   const int w = 64, h = 48, n = 30;
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> u(60, 200);
@@ -159,8 +154,6 @@ TEST(FrontCommands, SegmentWritesCdnetLabelsPerFrame) {
   EXPECT_EQ(other, 0);
   EXPECT_TRUE(fs::exists(out / "f000.pgm"));
   EXPECT_EQ(run({"segment", "--frames", (in / "nope").string(), "--out", out.string()}), 1);
-  fs::remove_all(in);
-  fs::remove_all(out);
 }
 
 }  // namespace
