@@ -29,6 +29,14 @@ static const KeyDesc kTrackingKeys[] = {
      "person candidates (fragments merged) with fewer disparity pixels are noise, pixels"},
     {"vision.label.merge_mm", KeyType::integer, "500", 0, 5000, nullptr,
      "fragments closer than this horizontally (across the floor plane of the first count line), in overlapping image columns, are one person, mm (0 = off)"},
+    {"vision.track.guided_split", KeyType::boolean, "true", 0, 0, nullptr,
+     "a candidate that holds the predictions of two or more confirmed tracks side by side is cut between them (firmware/guided_split.hpp)"},
+    {"vision.track.guided_min_width_mm", KeyType::integer, "650", 0, 10000, nullptr,
+     "the guided cut only tries candidates at least this wide (3D, box at its depth): one person is narrower, mm"},
+    {"vision.track.guided_min_separation_mm", KeyType::integer, "300", 0, 10000, nullptr,
+     "track predictions nearer each other than this across the image, at the candidate's depth, stand for one person in the guided cut, mm"},
+    {"vision.track.guided_max_misses", KeyType::integer, "5", 0, 1000, nullptr,
+     "tracks predicted only for more frames than this do not guide a cut, frames"},
     {"vision.label.min_height_mm", KeyType::integer, "600", 0, 5000, nullptr,
      "smallest height of a person region (image box at its depth, foreshortened by the tilt: a 1 m child ~850), mm"},
     {"vision.label.max_height_mm", KeyType::integer, "2300", 0, 10000, nullptr,
@@ -172,6 +180,10 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   out.refine.max_residual = as_int(cfg, "vision.refine.max_residual");
   lp.min_fragment_px = as_int(cfg, "vision.label.min_fragment_px");
   lp.merge_mm = as_int(cfg, "vision.label.merge_mm");
+  out.guided.enabled = cfg.get_bool("vision.track.guided_split");
+  out.guided.min_width_mm = as_int(cfg, "vision.track.guided_min_width_mm");
+  out.guided.min_separation_mm = as_int(cfg, "vision.track.guided_min_separation_mm");
+  out.guided.max_misses = as_int(cfg, "vision.track.guided_max_misses");
   lp.min_height_mm = as_int(cfg, "vision.label.min_height_mm");
   lp.max_height_mm = as_int(cfg, "vision.label.max_height_mm");
   lp.min_width_mm = as_int(cfg, "vision.label.min_width_mm");

@@ -549,6 +549,25 @@ int Labeler::label(ImageView<const std::uint16_t> disp, Region* out, int out_cap
   return n_out;
 }
 
+bool measure_region(const StereoGeometry& g, const LabelParams& p, const Region& r, Measurement& m) {
+  m = Measurement{};
+  if (!measure_point_q8(g, r.cog_u_q4, r.cog_v_q4, r.disparity_q8, m.x_mm, m.y_mm, m.z_mm)) return false;
+  m.u_q4 = r.cog_u_q4;
+  m.v_q4 = r.cog_v_q4;
+  m.d_q8 = r.disparity_q8;
+  m.n_px = r.n_px;
+  m.min_u = r.min_u;
+  m.min_v = r.min_v;
+  m.max_u = r.max_u;
+  m.max_v = r.max_v;
+  m.width_mm = pixels_to_mm_q8(g, r.max_u - r.min_u + 1, r.disparity_q8);
+  m.height_mm = pixels_to_mm_q8(g, r.max_v - r.min_v + 1, r.disparity_q8);
+  std::int32_t tx, tz;
+  measure_point_q8(g, r.cog_u_q4, r.min_v * 16, r.disparity_q8, tx, m.top_y_mm, tz);
+  if (m.height_mm < p.min_height_mm || m.height_mm > p.max_height_mm) return false;
+  return m.width_mm >= p.min_width_mm && m.width_mm <= p.max_width_mm;
+}
+
 int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regions, int n_regions,
                     Measurement* out, int out_capacity, std::uint32_t* dropped, int* n_merged) {
   // Merge fragments: O(n^2) over at most kMaxRegions regions, repeated until nothing merges (each
@@ -591,21 +610,7 @@ int measure_regions(const StereoGeometry& g, const LabelParams& p, Region* regio
     const Region& r = regions[i];
     if (r.n_px < p.min_region_px) continue;
     Measurement m;
-    if (!measure_point_q8(g, r.cog_u_q4, r.cog_v_q4, r.disparity_q8, m.x_mm, m.y_mm, m.z_mm)) continue;
-    m.u_q4 = r.cog_u_q4;
-    m.v_q4 = r.cog_v_q4;
-    m.d_q8 = r.disparity_q8;
-    m.n_px = r.n_px;
-    m.min_u = r.min_u;
-    m.min_v = r.min_v;
-    m.max_u = r.max_u;
-    m.max_v = r.max_v;
-    m.width_mm = pixels_to_mm_q8(g, r.max_u - r.min_u + 1, r.disparity_q8);
-    m.height_mm = pixels_to_mm_q8(g, r.max_v - r.min_v + 1, r.disparity_q8);
-    std::int32_t tx, tz;
-    measure_point_q8(g, r.cog_u_q4, r.min_v * 16, r.disparity_q8, tx, m.top_y_mm, tz);
-    if (m.height_mm < p.min_height_mm || m.height_mm > p.max_height_mm) continue;
-    if (m.width_mm < p.min_width_mm || m.width_mm > p.max_width_mm) continue;
+    if (!measure_region(g, p, r, m)) continue;
     if (n >= out_capacity) {
       if (dropped) ++*dropped;
       continue;

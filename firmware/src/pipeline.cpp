@@ -26,6 +26,7 @@ class PipelineImpl {
   bool bg_disparity_valid = false;   // matched since learning last ended
   std::uint32_t bg_depth_dropped = 0;
   std::uint32_t ghost_regions = 0;  // since init
+  std::uint32_t guided_cuts = 0;    // candidates cut between tracks (guided_split.hpp), since init
   GhostPlaces ghost_places;
   Region regions[hc::cap::kMaxRegions];
   Measurement meas[hc::cap::kMaxMeasurements];
@@ -197,6 +198,12 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     if (p.cfg.ghost.enabled && p.cfg.bg_depth.enabled && p.bg_disparity_valid) drop_ghost_regions(p, in);
     p.n_meas = measure_regions(p.geo, p.cfg.label, p.regions, p.n_regions, p.meas, hc::cap::kMaxMeasurements,
                                &out.dropped_measurements, &p.n_merged);
+    if (p.cfg.guided.enabled) {
+      TrackPrediction pred[hc::cap::kMaxTracks];
+      const int n_pred = p.tracker.predictions(pred, hc::cap::kMaxTracks, p.cfg.guided.max_misses);
+      p.n_meas = split_by_tracks(p.geo, p.cfg.label, p.cfg.guided, p.disparity_q4.view(), pred, n_pred, p.meas,
+                                 p.n_meas, hc::cap::kMaxMeasurements, &p.guided_cuts);
+    }
     if (p.cfg.track.colour_sigma > 0)
       for (int i = 0; i < p.n_meas; ++i) region_colour(in.left, p.disparity_q4.view(), p.meas[i]);
   }
@@ -336,6 +343,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
   d.reidentified = p.tracker.reidentified();
   d.pending_dropped = p.counter.pending_dropped();
   d.ghost_regions = p.ghost_regions;
+  d.guided_cuts = p.guided_cuts;
   return d;
 }
 

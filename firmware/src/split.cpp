@@ -8,10 +8,7 @@
 #include "firmware/capacity.hpp"
 
 namespace hc::fw {
-namespace {
 
-// Statistics of the pixels within columns [u0, u1] and rows [v0, v1] whose disparity lies in
-// [lo_q4, hi_q4] (the membership rule of both cuts; 0 = no disparity is never a member).
 Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, int v1, std::int32_t lo_q4,
                    std::int32_t hi_q4) {
   Region out;
@@ -40,6 +37,8 @@ Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, 
   out.disparity_q8 = static_cast<std::int32_t>((sd * 16 + out.n_px / 2) / out.n_px);
   return out;
 }
+
+namespace {
 
 // The members of a region for both depth cuts: disparities within tolerance_q4 of its mean,
 // lo <= d <= lo + span tested by one unsigned compare (lo >= 1 keeps out "no disparity").

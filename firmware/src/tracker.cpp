@@ -147,6 +147,21 @@ static std::int64_t dist2_mm(const Track& t, const Measurement& m) {
   return dx * dx + dy * dy + dz * dz;
 }
 
+int Tracker::predictions(TrackPrediction* out, int capacity, int max_misses) const {
+  int n = 0;
+  for (int i = 0; i < hc::cap::kMaxTracks && n < capacity; ++i) {
+    const Track& t = tracks_[i];
+    if (!t.used || !t.confirmed || t.misses > max_misses) continue;
+    EkfState<Q24> s = t.ekf;
+    ekf_predict(model_, s);
+    const EkfMeas<Q24> m = ekf_project(model_, s);
+    out[n++] = {static_cast<std::int32_t>(m.u.raw >> (Q24::kFracBits - 4)),
+                static_cast<std::int32_t>(m.v.raw >> (Q24::kFracBits - 4)),
+                static_cast<std::int32_t>(m.d.raw >> (Q24::kFracBits - 8))};
+  }
+  return n;
+}
+
 void Tracker::step(const Measurement* meas, int n_meas) {
   if (n_meas > hc::cap::kMaxMeasurements) n_meas = hc::cap::kMaxMeasurements;
   if (n_meas < 0) n_meas = 0;

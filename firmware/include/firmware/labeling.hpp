@@ -115,6 +115,10 @@ class Labeler {
   std::uint32_t overflow_px_ = 0, dropped_regions_ = 0;
 };
 
+// One region as a candidate: Eqs. (2)-(3) at its centre of gravity and disparity, its box's 3D
+// size at that depth. false when it cannot be measured or its size is not a person's (p's bounds).
+bool measure_region(const StereoGeometry& g, const LabelParams& p, const Region& r, Measurement& m);
+
 // Turns regions into 3D measurements: merges fragments of one person (p.merge_mm; `regions` is
 // rewritten in place), then drops candidates smaller than p.min_region_px or whose 3D size is not a
 // person's. Returns the number written (at most out_capacity; the rest are counted in *dropped).

@@ -7,6 +7,7 @@
 #include "firmware/bg_depth.hpp"
 #include "firmware/counting.hpp"
 #include "firmware/ghost.hpp"
+#include "firmware/guided_split.hpp"
 #include "firmware/image.hpp"
 #include "firmware/labeling.hpp"
 #include "firmware/refine.hpp"
@@ -39,6 +40,7 @@ struct PipelineConfig {
   LabelParams label;
   RefineParams refine;
   SplitParams split;
+  GuidedSplitParams guided;
   TrackParams track;
   int count_confirm_frames = 1;  // Counter::init's confirm_frames
   int count_margin_mm = 50;      // added to every line's hysteresis_mm for counting (not for the truth); < 0: bad_parameter
@@ -111,6 +113,7 @@ struct PipelineDiagnostics {
   std::uint32_t reidentified = 0;       // since init: new tracks that took the id of one given up nearby
   std::uint32_t pending_dropped = 0;    // since init: crossings made while predicted only, never confirmed
   std::uint32_t ghost_regions = 0;      // since init: regions that were the background lit again (ghost.hpp), absorbed
+  std::uint32_t guided_cuts = 0;        // since init: candidates cut between the tracks inside them (guided_split.hpp)
 };
 
 enum class PipelineStatus : std::uint8_t { ok = 0, bad_geometry, too_large, bad_parameter };

@@ -57,6 +57,11 @@ inline constexpr int kDepthCutMinHeightMm = 1200;  // shorter regions (box heigh
 // straight down keeps the axis.
 void set_floor_forward(const std::int32_t up_q12[3], SplitParams& p);
 
+// Statistics of the pixels within columns [u0, u1] and rows [v0, v1] whose disparity lies in
+// [lo_q4, hi_q4] (the membership rule of every cut; 0 = no disparity is never a member).
+Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, int v1, std::int32_t lo_q4,
+                   std::int32_t hi_q4);
+
 int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                        Region* regions, int n, int capacity);
 // The depth cut (above): each region at most once; the upper part is appended while capacity

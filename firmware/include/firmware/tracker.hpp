@@ -43,6 +43,12 @@ struct TrackParams {
   std::int32_t up_q12[3] = {0, 0, 0};  // the world's up direction in the camera frame, unit x 4096 (0: unknown, off)
 };
 
+// Where a confirmed track is expected in the next frame: its EKF prediction through Eq. (9).
+struct TrackPrediction {
+  std::int32_t u_q4 = 0, v_q4 = 0;  // 1/16 px
+  std::int32_t d_q8 = 0;            // 1/256 px
+};
+
 // One row of the track table.
 struct Track {
   bool used = false;
@@ -86,6 +92,9 @@ class Tracker {
   // One frame: predict every track, gate, assign optimally, update, birth and death.
   void step(const Measurement* meas, int n_meas);
   void reset();
+  // Before step(): where each confirmed track measured within the last max_misses frames will be
+  // predicted in it (the same prediction step() makes). Returns how many were written (<= capacity).
+  int predictions(TrackPrediction* out, int capacity, int max_misses) const;
   const Track& track(int i) const { return tracks_[i]; }
   static constexpr int capacity() { return hc::cap::kMaxTracks; }
   std::uint32_t table_full() const { return table_full_; }
