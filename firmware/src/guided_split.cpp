@@ -43,12 +43,7 @@ int split_by_tracks(const StereoGeometry& g, const LabelParams& lp, const Guided
     if (k < 2 || n + k - 1 > capacity) continue;
     const int bw = m.max_u - m.min_u + 1;
     const std::int32_t mean_q4 = (m.d_q8 + 8) / 16;
-    for (int x = 0; x < bw; ++x) profile[x] = 0;
-    for (int y = m.min_v; y <= m.max_v; ++y) {
-      const std::uint16_t* d = disparity_q4.row(y);
-      for (int x = m.min_u; x <= m.max_u; ++x)
-        profile[x - m.min_u] += d[x] != 0 && std::abs(static_cast<std::int32_t>(d[x]) - mean_q4) <= p.tolerance_q4;
-    }
+    column_profile(disparity_q4, m.min_u, m.max_u, m.min_v, m.max_v, mean_q4, p.tolerance_q4, profile);
     // Cut c (first column of piece c, box-relative): the lowest smoothed column in the middle half
     // of the gap between predictions c-1 and c.
     int cut[kMaxPieces + 1];
@@ -63,16 +58,7 @@ int split_by_tracks(const StereoGeometry& g, const LabelParams& lp, const Guided
         ok = false;
         break;
       }
-      int best = lo;
-      std::int32_t best_v = 1 << 30;
-      for (int x = lo; x <= hi; ++x) {
-        const std::int32_t v = profile[x - 1] + 2 * profile[x] + profile[x + 1];
-        if (v < best_v) {
-          best_v = v;
-          best = x;
-        }
-      }
-      cut[c] = best;
+      cut[c] = lowest_column(profile, lo, hi, lo);
     }
     if (!ok) continue;
     Measurement piece[kMaxPieces];

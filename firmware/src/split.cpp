@@ -38,6 +38,29 @@ Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, 
   return out;
 }
 
+void column_profile(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, int v1, std::int32_t mean_q4,
+                    int tolerance_q4, std::int32_t* profile) {
+  for (int x = 0; x <= u1 - u0; ++x) profile[x] = 0;
+  for (int y = v0; y <= v1; ++y) {
+    const std::uint16_t* d = disp.row(y);
+    for (int x = u0; x <= u1; ++x)
+      profile[x - u0] += d[x] != 0 && std::abs(static_cast<std::int32_t>(d[x]) - mean_q4) <= tolerance_q4;
+  }
+}
+
+int lowest_column(const std::int32_t* profile, int lo, int hi, int fallback) {
+  int best = fallback;
+  std::int32_t best_v = 1 << 30;
+  for (int x = lo; x <= hi; ++x) {
+    const std::int32_t v = profile[x - 1 > 0 ? x - 1 : 0] + 2 * profile[x] + profile[x + 1];
+    if (v < best_v) {
+      best_v = v;
+      best = x;
+    }
+  }
+  return best;
+}
+
 namespace {
 
 // The members of a region for both depth cuts: disparities within tolerance_q4 of its mean,
@@ -122,28 +145,14 @@ int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> d
     const int k = std::clamp((width_mm + p.person_width_mm / 2) / p.person_width_mm, 2, kMaxPieces);
     if (n + k - 1 > capacity) continue;
     const std::int32_t mean_q4 = (r.disparity_q8 + 8) / 16;
-    for (int x = 0; x < bw; ++x) profile[x] = 0;
-    for (int y = r.min_v; y <= r.max_v; ++y) {
-      const std::uint16_t* d = disparity_q4.row(y);
-      for (int x = r.min_u; x <= r.max_u; ++x)
-        profile[x - r.min_u] += d[x] != 0 && std::abs(static_cast<std::int32_t>(d[x]) - mean_q4) <= p.tolerance_q4;
-    }
+    column_profile(disparity_q4, r.min_u, r.max_u, r.min_v, r.max_v, mean_q4, p.tolerance_q4, profile);
     // Cuts: the lowest smoothed column within +-1/4 piece of each even cut.
     int cuts[kMaxPieces + 1];
     cuts[0] = 0;
     cuts[k] = bw;
     for (int c = 1; c < k; ++c) {
       const int centre = c * bw / k, half = std::max(1, bw / (4 * k));
-      int best = centre;
-      std::int32_t best_v = 1 << 30;
-      for (int x = std::max(cuts[c - 1] + 1, centre - half); x <= std::min(bw - 2, centre + half); ++x) {
-        const std::int32_t v = profile[x - 1 > 0 ? x - 1 : 0] + 2 * profile[x] + profile[x + 1];
-        if (v < best_v) {
-          best_v = v;
-          best = x;
-        }
-      }
-      cuts[c] = best;
+      cuts[c] = lowest_column(profile, std::max(cuts[c - 1] + 1, centre - half), std::min(bw - 2, centre + half), centre);
     }
     // Pieces: the first replaces the region, the others are appended; empty pieces are skipped.
     int written = 0;

@@ -61,6 +61,14 @@ void set_floor_forward(const std::int32_t up_q12[3], SplitParams& p);
 // [lo_q4, hi_q4] (the membership rule of every cut; 0 = no disparity is never a member).
 Region piece_stats(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, int v1, std::int32_t lo_q4,
                    std::int32_t hi_q4);
+// Per column of the box [u0, u1] x [v0, v1]: how many of its pixels have a disparity within
+// tolerance_q4 of mean_q4 (profile[0] is column u0). The width cut and the guided cut choose their
+// columns on it.
+void column_profile(ImageView<const std::uint16_t> disp, int u0, int u1, int v0, int v1, std::int32_t mean_q4,
+                    int tolerance_q4, std::int32_t* profile);
+// The column x in [lo, hi] where the profile, smoothed 1-2-1, is lowest (the first such); fallback
+// when the range is empty. Needs hi + 1 < the profile's length.
+int lowest_column(const std::int32_t* profile, int lo, int hi, int fallback);
 
 int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                        Region* regions, int n, int capacity);
