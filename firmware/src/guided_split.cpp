@@ -50,7 +50,7 @@ int split_by_tracks(const StereoGeometry& g, const LabelParams& lp, const Guided
     cut[0] = 0;
     cut[k] = bw;
     bool ok = true;
-    for (int c = 1; c < k && ok; ++c) {
+    for (int c = 1; c < k; ++c) {
       const int a = u_q4[c - 1] / 16 - m.min_u, b = u_q4[c] / 16 - m.min_u;
       const int quarter = std::max(1, (b - a) / 4);
       const int lo = std::max({cut[c - 1] + 1, a + quarter, 1}), hi = std::min(b - quarter, bw - 2);
