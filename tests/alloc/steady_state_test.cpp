@@ -1,5 +1,9 @@
 // tests/alloc/steady_state_test.cpp — proves the appliance's steady-state loop allocates nothing.
 #include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <memory>
@@ -51,18 +55,52 @@ TEST(AllocationGuard, QuietCodeCountsZero) {
   EXPECT_EQ(disarm_allocation_counter(), 0u);
 }
 
+// A TCP port on 127.0.0.1 that nothing holds right now: bind to port 0, read back the port the
+// kernel chose, close. -1 if the socket calls fail. Another process may take it before the
+// appliance listens, so start() retries on a failed listen.
+int free_loopback_port() {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  if (s < 0) return -1;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  const bool ok = bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                  getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+  close(s);
+  return ok ? ntohs(a.sin_port) : -1;
+}
+
+// The appliance on the host-sim board, with its Modbus TCP server on a port of this test's own:
+// the board's fixed 1502 would clash with any other test process running at the same time
+// (ctest -j, two CI jobs), and a failed listen is only a configuration error, so the test would
+// pass without the server it means to exercise. Fails the test unless the server is listening
+// (no configuration error: the only one the host-sim board can raise here is a failed listen).
 std::unique_ptr<hc::app::Appliance> start(const std::vector<std::string>& extra) {
-  hc::app::Config cfg;
-  std::string err;
-  std::vector<std::string> sets = {"camera.fps=0", "status.enabled=false"};
-  sets.insert(sets.end(), extra.begin(), extra.end());
-  bool ok = hc::app::load_layered_config(std::string(HC_SOURCE_DIR) + "/board/host-sim", "", sets, cfg, err);
-  EXPECT_TRUE(ok) << err;
-  auto app = std::make_unique<hc::app::Appliance>();
-  ok = app->init(cfg, err);
-  EXPECT_TRUE(ok) << err;
-  if (!ok) return nullptr;
-  return app;
+  constexpr int kAttempts = 3;
+  for (int attempt = 1; attempt <= kAttempts; ++attempt) {
+    const int port = free_loopback_port();
+    EXPECT_GT(port, 0) << "no free TCP port on 127.0.0.1";
+    if (port <= 0) return nullptr;
+    hc::app::Config cfg;
+    std::string err;
+    std::vector<std::string> sets = {"camera.fps=0", "status.enabled=false", "modbus.tcp.port=" + std::to_string(port)};
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    bool ok = hc::app::load_layered_config(std::string(HC_SOURCE_DIR) + "/board/host-sim", "", sets, cfg, err);
+    EXPECT_TRUE(ok) << err;
+    if (!ok) return nullptr;
+    auto app = std::make_unique<hc::app::Appliance>();
+    ok = app->init(cfg, err);
+    EXPECT_TRUE(ok) << err;
+    if (!ok) return nullptr;
+    if ((app->status_bits() & hc::app::kStatusConfigError) == 0) return app;
+    app->shutdown();  // most likely the port was taken since the probe: another one
+    if (attempt == kAttempts) {
+      ADD_FAILURE() << "configuration error on the host-sim board in " << kAttempts
+                    << " attempts (Modbus TCP not listening on 127.0.0.1:" << port << "? see stderr)";
+    }
+  }
+  return nullptr;
 }
 
 // The board's own camera (host-sim) and the whole pipeline: 1,000 frames after warm-up, zero
