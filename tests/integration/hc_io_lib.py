@@ -95,7 +95,7 @@ _temp_dirs = []
 
 
 def _kill_all():
-    for p in _procs:
+    for p in reversed(_procs):  # last started first: headcount before the socat pty pair it has open
         if p.poll() is None:
             p.kill()
             p.wait()
@@ -119,15 +119,21 @@ atexit.register(_remove_temp_dirs)  # atexit runs last registered first: this on
 atexit.register(_kill_all)  # fail() exits: never leave a headcount running behind a failed test
 
 
+def spawn(args, **kwargs):
+    """subprocess.Popen(args, **kwargs), killed when the test exits if still running, passed or failed
+    (fail(), skip() and uncaught exceptions included): for a test's helper processes (socat, ...)."""
+    p = subprocess.Popen(args, **kwargs)
+    _procs.append(p)
+    return p
+
+
 def start(sets, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=None, board="board/host-sim"):
     # board.site_conf= : these tests declare their own count lines instead of the board's default site.
     args = [HEADCOUNT, "run", "--board", os.path.join(SRC, board), "--set", "status.enabled=false",
             "--set", "board.site_conf="]
     for s in sets:
         args += ["--set", s]
-    p = subprocess.Popen(args, stdin=stdin, stdout=stdout, stderr=stderr if stderr is not None else subprocess.DEVNULL)
-    _procs.append(p)
-    return p
+    return spawn(args, stdin=stdin, stdout=stdout, stderr=stderr if stderr is not None else subprocess.DEVNULL)
 
 
 def wait_port(port, proc, timeout_s=10):

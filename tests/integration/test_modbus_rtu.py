@@ -15,13 +15,14 @@ for tool in ("socat", "mbpoll"):
 
 tmp = L.temp_dir("hc-mbrtu-")  # removed at exit, pass or fail
 a, b = os.path.join(tmp, "ttyA"), os.path.join(tmp, "ttyB")
-socat = subprocess.Popen(["socat", "pty,raw,echo=0,link=" + a, "pty,raw,echo=0,link=" + b],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+# L.spawn and L.start: socat and headcount are killed at exit if still running, whichever way the
+# test ends (L.fail, an exception, L.stop failing in the finally below).
+socat = L.spawn(["socat", "pty,raw,echo=0,link=" + a, "pty,raw,echo=0,link=" + b],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 end = time.time() + 5
 while not (os.path.exists(a) and os.path.exists(b)) and time.time() < end:
     time.sleep(0.05)
 if not os.path.exists(b):
-    socat.kill()
     L.fail("socat did not create the pty pair")
 
 store = os.path.join(tmp, "store")
@@ -90,9 +91,11 @@ try:
     if got[:3] != want or got[3:5] != crc16(want):
         L.fail("unknown function with data over RTU: expected exception 01, got %r" % got)
 finally:
-    rc = L.stop(proc)
-    socat.kill()
-    socat.wait()
+    try:
+        rc = L.stop(proc)
+    finally:
+        socat.kill()
+        socat.wait()
 if rc != 0:
     L.fail("headcount exit status %d" % rc)
 print("ok")
