@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "../support/free_port.hpp"
 #include "../support/temp_dir.hpp"
 #include "../unit/io/running_source.hpp"
 #include "alloc_counter.hpp"
@@ -40,19 +41,11 @@ TEST(SteadyState, ModbusTcpServerAllocatesNothingPerRequest) {
   hc::app::io::ModbusServer server(map, src);
   int port = -1;
   std::string err;
-  for (int attempt = 0; attempt < 10 && port < 0; ++attempt) {
-    const int s = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    ASSERT_GE(s, 0);
-    ASSERT_EQ(bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    ASSERT_EQ(getsockname(s, reinterpret_cast<sockaddr*>(&a), &len), 0);
-    close(s);
+  for (int attempt = 0; attempt < 10 && port < 0; ++attempt) {  // a new port if another process took it
     hc::app::io::TcpServerConfig cfg;
     cfg.bind = "127.0.0.1";
-    cfg.port = ntohs(a.sin_port);
+    cfg.port = hc::test::free_loopback_port();
+    ASSERT_GT(cfg.port, 0) << "no free TCP port on 127.0.0.1";
     if (server.start_tcp(cfg, err)) port = cfg.port;
   }
   ASSERT_GT(port, 0) << err;

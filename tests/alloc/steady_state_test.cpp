@@ -1,15 +1,12 @@
 // tests/alloc/steady_state_test.cpp — proves the appliance's steady-state loop allocates nothing.
 #include <gtest/gtest.h>
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "../support/free_port.hpp"
 #include "../support/temp_dir.hpp"
 #include "alloc_counter.hpp"
 #include "appliance.hpp"
@@ -19,6 +16,7 @@ namespace {
 
 using hc::test::arm_allocation_counter;
 using hc::test::disarm_allocation_counter;
+using hc::test::free_loopback_port;
 
 // The guard must be able to fail: it sees a deliberate allocation of each kind.
 TEST(AllocationGuard, CatchesDeliberateAllocations) {
@@ -55,27 +53,12 @@ TEST(AllocationGuard, QuietCodeCountsZero) {
   EXPECT_EQ(disarm_allocation_counter(), 0u);
 }
 
-// A TCP port on 127.0.0.1 that nothing holds right now: bind to port 0, read back the port the
-// kernel chose, close. -1 if the socket calls fail. Another process may take it before the
-// appliance listens, so start() retries on a failed listen.
-int free_loopback_port() {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  if (s < 0) return -1;
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  const bool ok = bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-                  getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) == 0;
-  close(s);
-  return ok ? ntohs(a.sin_port) : -1;
-}
-
 // The appliance on the host-sim board, with its Modbus TCP server on a port of this test's own:
 // the board's fixed 1502 would clash with any other test process running at the same time
 // (ctest -j, two CI jobs), and a failed listen is only a configuration error, so the test would
 // pass without the server it means to exercise. Fails the test unless the server is listening
-// (no configuration error: the only one the host-sim board can raise here is a failed listen).
+// (no configuration error: the only one the host-sim board can raise here is a failed listen);
+// retries on a new port, since another process may take the probed one before the listen.
 std::unique_ptr<hc::app::Appliance> start(const std::vector<std::string>& extra) {
   constexpr int kAttempts = 3;
   for (int attempt = 1; attempt <= kAttempts; ++attempt) {
