@@ -36,13 +36,12 @@ ref_lines = [(l["in"], l["out"]) for l in ref["lines"]]
 # a client polls fast and keeps the totals published with frame counter == n (the end of pass 1).
 port = L.free_port()
 # The replay's site.conf carries the camera geometry, lines and zones: it is the site file here.
-proc = subprocess.Popen([L.HEADCOUNT, "run", "--board", os.path.join(L.SRC, "board/host-sim"), "--config",
-                         os.path.join(rep, "site.conf"), "--set", "status.enabled=false", "--set",
-                         "modbus.tcp.port=%d" % port, "--set", "storage.dir=" + os.path.join(tmp, "s"), "--set",
-                         "camera.driver=replay", "--set", "replay.dir=" + rep, "--set", "replay.realtime=true",
-                         "--set", "replay.loop=true", "--set", "console.device=stdio"],
-                        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-L._procs.append(proc)
+proc = L.spawn([L.HEADCOUNT, "run", "--board", os.path.join(L.SRC, "board/host-sim"), "--config",
+                os.path.join(rep, "site.conf"), "--set", "status.enabled=false", "--set",
+                "modbus.tcp.port=%d" % port, "--set", "storage.dir=" + os.path.join(tmp, "s"), "--set",
+                "camera.driver=replay", "--set", "replay.dir=" + rep, "--set", "replay.realtime=true",
+                "--set", "replay.loop=true", "--set", "console.device=stdio"],
+               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 try:
     try:
         L.wait_port(port, proc)
