@@ -199,9 +199,10 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     p.n_meas = measure_regions(p.geo, p.cfg.label, p.regions, p.n_regions, p.meas, hc::cap::kMaxMeasurements,
                                &out.dropped_measurements, &p.n_merged);
     // The tracks' predictions only when some candidate is wide enough for the guided cut (most frames have none).
-    const bool wide = std::any_of(p.meas, p.meas + p.n_meas,
+    const bool wide = p.cfg.guided.enabled &&
+                      std::any_of(p.meas, p.meas + p.n_meas,
                                   [&](const Measurement& m) { return m.width_mm >= p.cfg.guided.min_width_mm; });
-    if (p.cfg.guided.enabled && wide) {
+    if (wide) {
       TrackPrediction pred[hc::cap::kMaxTracks];
       const int n_pred = p.tracker.predictions(pred, hc::cap::kMaxTracks, p.cfg.guided.max_misses);
       p.n_meas = split_by_tracks(p.geo, p.cfg.label, p.cfg.guided, p.disparity_q4.view(), pred, n_pred, p.meas,

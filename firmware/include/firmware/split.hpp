@@ -50,8 +50,6 @@ struct SplitParams {
 inline constexpr int kMaxPieces = 6;
 inline constexpr int kDepthCutMinHeightMm = 1200;  // shorter regions (box height at their depth) are not tried
 
-// Rewrites regions[0..n) in place and appends the extra pieces while capacity allows (a region
-// that cannot be split within capacity is left whole). Returns the new count. No allocation.
 // Configuration time: floor_fwd from the world's up direction in the camera frame (unit x 4096,
 // LabelParams::up_q12): z - (z . up) up, without its x term (camera roll is small). A camera looking
 // straight down keeps the axis.
@@ -70,6 +68,9 @@ void column_profile(ImageView<const std::uint16_t> disp, int u0, int u1, int v0,
 // when the range is empty. Needs hi + 1 < the profile's length.
 int lowest_column(const std::int32_t* profile, int lo, int hi, int fallback);
 
+// The width cut (above): rewrites regions[0..n) in place and appends the extra pieces while
+// capacity allows (a region that cannot be split within capacity is left whole). Returns the new
+// count. No allocation.
 int split_wide_regions(const StereoGeometry& g, ImageView<const std::uint16_t> disparity_q4, const SplitParams& p,
                        Region* regions, int n, int capacity);
 // The depth cut (above): each region at most once; the upper part is appended while capacity
