@@ -11,6 +11,7 @@
 #include "cli.hpp"
 #include "commands/commands.hpp"
 #include "commands/miss_breakdown.hpp"
+#include "commands/eval_view.hpp"
 #include "commands/mot_match.hpp"
 #include "commands/oracle_candidates.hpp"
 #include "commands/replay_run.hpp"
@@ -43,7 +44,8 @@ static const char kEvalHelp[] =
     "                                         positive: offset, duplicate, ghost (docs/accuracy.md)\n"
     "  3D position error by distance band     matched pairs, by the true distance z (1 m bands): mean\n"
     "                                         distance, mean signed track - truth per camera axis, and\n"
-    "                                         the error of people wholly in view (box clear of the border)\n"
+    "                                         the error of people wholly in view (box clear of the border\n"
+    "                                         and of the left strip u < d + r the right camera cannot see)\n"
     "  shadow F-measure                       left labels vs truth/shadow (CDnet 0/50/255)\n"
     "  disparity error                        vs truth/disparity where both have a disparity\n"
     "Scoring starts at --from FRAME (default: the first frame after the background has learned, as\n"
@@ -75,7 +77,8 @@ struct Band {
   long n = 0;
   double sum_err = 0, sum_z = 0;
   double sum_d[3] = {};  // signed track - truth, camera x / y / z: a bias shows here, noise averages out
-  long n_whole = 0;      // pairs whose person is wholly in view (visible box clear of the image border)
+  long n_whole = 0;      // pairs whose person is wholly in view (visible box clear of the image border and
+                         // of the left strip the right camera cannot see, u < d + r)
   double sum_err_whole = 0, sum_z_whole = 0;
 };
 
@@ -291,8 +294,8 @@ int cmd_eval(int argc, char** argv) {
       b.sum_err += err3;
       b.sum_z += tv[i]->z_mm;
       const drivers::TruthTrack& tt = *tv[i];
-      if (tt.bbox_w > 0 && tt.bbox_x > 0 && tt.bbox_y > 0 && tt.bbox_x + tt.bbox_w < pcfg.width &&
-          tt.bbox_y + tt.bbox_h < pcfg.height) {
+      if (wholly_in_stereo_view(tt.bbox_x, tt.bbox_y, tt.bbox_w, tt.bbox_h, tt.z_mm, pcfg.width, pcfg.height,
+                                pcfg.baseline_mm, pcfg.focal_px, pcfg.stereo.block_radius)) {
         ++b.n_whole;
         b.sum_err_whole += err3;
         b.sum_z_whole += tt.z_mm;

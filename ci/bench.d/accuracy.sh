@@ -4,8 +4,9 @@
 # Counts are shown as counted/countable(all truth crossings) per line and direction. The last column,
 # "MOTA<=2px", is MOTA (shadow detection on) within the rated range: people whose disparity is at least
 # 2 px (z <= b*f/2; `headcount eval --max-range-mm`). "5m,whole" is err@5m% over the people wholly in
-# view only (their visible box clear of the image border). After the table, every scenario is rendered
-# again with two held-out seeds and scored the same way (shadow detection on).
+# view only (their visible box clear of the image border, and of the left image's strip u < d + r that
+# the right camera cannot see). After the table, every scenario is rendered again with two held-out
+# seeds and scored the same way (shadow detection on).
 set -u
 build=${1:-build}
 hc="$build/headcount"
