@@ -119,6 +119,16 @@ atexit.register(_remove_temp_dirs)  # atexit runs last registered first: this on
 atexit.register(_kill_all)  # fail() exits: never leave a headcount running behind a failed test
 
 
+import signal  # noqa: E402
+
+
+def _exit_on_sigterm(signum, _frame):
+    sys.exit(128 + signum)  # SystemExit: the atexit handlers above run (SIGTERM's default would skip them)
+
+
+signal.signal(signal.SIGTERM, _exit_on_sigterm)
+
+
 def spawn(args, **kwargs):
     """subprocess.Popen(args, **kwargs), killed when the test exits if still running, passed or failed
     (fail(), skip() and uncaught exceptions included): for a test's helper processes (socat, ...)."""
