@@ -10,8 +10,8 @@
 
 #include "cli.hpp"
 #include "commands/commands.hpp"
-#include "commands/miss_breakdown.hpp"
 #include "commands/eval_view.hpp"
+#include "commands/miss_breakdown.hpp"
 #include "commands/mot_match.hpp"
 #include "commands/oracle_candidates.hpp"
 #include "commands/replay_run.hpp"
