@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
 """ci/bench.d/count_errors.py — which crossings a replay missed or added, and why (docs/accuracy.md).
 
-Usage: count_errors.py RENDER_DIR EVENTS.csv TRACKS.csv [--from FRAME] [--label NAME]
+Usage: count_errors.py RENDER_DIR EVENTS.csv TRACKS.csv [--from FRAME] [--birth-hits N] [--label NAME]
 
-RENDER_DIR is a `headcount sim` render (its truth/ and site.conf); EVENTS.csv and TRACKS.csv are
-`headcount replay RENDER_DIR --events ... --tracks ...`. Truth crossings (truth/events.csv) and
-counted ones are paired per line and direction: within 45 frames of each other, with the counting
-track within 1500 mm of the person at the counted frame (a crossing counted after its track was
-lost: where the track was last seen, and the person then), nearest first. Truth crossings before
-FROM (`headcount eval`'s scored_from, plus 3 frames: nobody is confirmed sooner) are not scored.
+RENDER_DIR is a `headcount sim` render (its truth/, site.conf and calib.ini); EVENTS.csv and
+TRACKS.csv are `headcount replay RENDER_DIR --events ... --tracks ...`. Truth crossings
+(truth/events.csv) and counted ones are paired per line and direction: within 45 frames of each
+other, with the counting track within 1500 mm of the person at the counted frame (a crossing counted
+after its track was lost: where the track was last seen, and the person then), nearest first.
+Only the crossings `headcount eval` calls countable are scored, by its rule: made at or after FROM
+(eval's scored_from) by a person whose centre of gravity was in the image (calib.ini's width and
+height; any position when the render has no calib.ini) on more than N (vision.track.birth_hits,
+default 3) frames from FROM until the crossing, and within 2 frames of it. So the errors listed sum
+to eval's |counted - countable| wherever no count pairs with the wrong crossing.
 Every unpaired crossing is printed with its cause:
   miss/band        the person spent >= 20 of the 90 frames before it inside the line's band
                    (|s| < hysteresis: walking along the line or lingering on it), where the side
@@ -24,11 +28,14 @@ Every unpaired crossing is printed with its cause:
   extra/band       a count by a track following (within 1000 mm) a person of the band case above
   extra/person     a count by a track following a person who did not cross (duplicate, swap, noise)
   extra/no_person  a count by a track with nobody within 1000 mm (a false track)
+  extra/uncountable a count paired with a crossing that is not countable (made too soon after FROM,
+                   or by a person barely in view): eval counts it against us as well
 The last line sums them ("count errors by cause"), the event-level view of |counted - countable|.
 """
 import collections
 import csv
 import math
+import os
 import sys
 
 BAND_FRAMES, BAND_WINDOW = 20, 90
@@ -67,17 +74,35 @@ def main(argv):
         return 2
     rd, ev_path, tr_path = argv[1:4]
     opts = dict(zip(argv[4::2], argv[5::2]))
-    first = int(opts.get("--from", 0)) + 3
+    first = int(opts.get("--from", 0))
+    birth_hits = int(opts.get("--birth-hits", 3))
     label = opts.get("--label", rd.rstrip("/").split("/")[-1])
+    size = None  # image width, height
+    if os.path.exists(f"{rd}/calib.ini"):
+        calib = read_site(f"{rd}/calib.ini")
+        size = (float(calib["width"]), float(calib["height"]))
     truth = collections.defaultdict(dict)  # frame -> person -> xyz
+    seen = collections.defaultdict(list)  # person -> frames from `first` on with the centre in the image
     for r in csv.DictReader(open(f"{rd}/truth/tracks.csv")):
-        truth[int(r["frame"])][int(r["id"])] = (float(r["x_mm"]), float(r["y_mm"]), float(r["z_mm"]))
+        f, pid = int(r["frame"]), int(r["id"])
+        truth[f][pid] = (float(r["x_mm"]), float(r["y_mm"]), float(r["z_mm"]))
+        u, v = float(r["u"]), float(r["v"])
+        if (f >= first and int(r["bbox_w"]) > 0 and int(r["bbox_h"]) > 0 and
+                (size is None or (0 <= u < size[0] and 0 <= v < size[1]))):
+            seen[pid].append(f)
+    n_frames = max(truth) + 1 if truth else 0
+
+    def countable(e):  # `headcount eval`'s rule (cmd_eval.cpp, countable)
+        frames = seen.get(e[1], [])
+        return (first <= e[0] < n_frames and sum(g < e[0] for g in frames) > birth_hits and
+                any(abs(g - e[0]) <= 2 for g in frames))
     ours = collections.defaultdict(dict)
     for r in csv.DictReader(open(tr_path)):
         ours[int(r["frame"])][int(r["id"])] = (float(r["x_mm"]), float(r["y_mm"]), float(r["z_mm"]))
     t_ev = [(int(r["frame"]), int(r["id"]), r["line"], r["direction"]) for r in csv.DictReader(open(f"{rd}/truth/events.csv"))]
     o_ev = [(int(r["frame"]), int(r["id"]), r["line"], r["direction"]) for r in csv.DictReader(open(ev_path))]
-    t_ev = [e for e in t_ev if e[0] >= first]
+    # Pair with every truth crossing, so that a count of an uncountable one is named as such.
+    countable_t = [countable(e) for e in t_ev]
     site = read_site(f"{rd}/site.conf")
     geo = {}
 
@@ -139,12 +164,17 @@ def main(argv):
                 pairs.append((math.dist(p, q) + 20 * abs(of - tf), i, j))
     pairs.sort()
     free_t, free_o = set(range(len(t_ev))), set(range(len(o_ev)))
+    uncountable_o = []  # (count, truth crossing) pairs whose crossing is not countable
     for _, i, j in pairs:
         if i in free_t and j in free_o:
             free_t.discard(i)
             free_o.discard(j)
+            if not countable_t[i]:
+                uncountable_o.append((j, i))
     causes = collections.Counter()
     for i in sorted(free_t):
+        if not countable_t[i]:
+            continue
         tf, pid, line, d = t_ev[i]
         p = last_pos(truth, pid, tf)
         tracks = sorted((math.dist(p, q), tid) for tid, q in ours.get(tf, {}).items()) if p else []
@@ -174,9 +204,14 @@ def main(argv):
         causes["extra/" + cause] += 1
         who = f"person {near[0][1]} at {near[0][0]:.0f} mm" if near else "nobody"
         print(f"{label} extra/{cause:<9} frame {of:4d} track {tid:3d} {line}:{d}  nearest {who}")
-    order = ["miss/band", "miss/overlap", "miss/no_track", "miss/own_track", "miss/merged", "extra/band", "extra/person", "extra/no_person"]
+    for j, i in sorted(uncountable_o):
+        of, tid, line, d = o_ev[j]
+        causes["extra/uncountable"] += 1
+        print(f"{label} extra/uncountable frame {of:4d} track {tid:3d} {line}:{d}  person {t_ev[i][1]} crossed at frame {t_ev[i][0]}")
+    order = ["miss/band", "miss/overlap", "miss/no_track", "miss/own_track", "miss/merged", "extra/band", "extra/person",
+             "extra/no_person", "extra/uncountable"]
     print(f"{label} count errors by cause: " + ", ".join(f"{k} {causes[k]}" for k in order) +
-          f" (truth {len(t_ev)}, counted {len(o_ev)})")
+          f" (countable {sum(countable_t)} of {len(t_ev)} truth crossings, counted {len(o_ev)})")
     return 0
 
 

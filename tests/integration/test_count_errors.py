@@ -11,6 +11,11 @@ truth people, all walking across it toward the camera ("out") except where said:
   track 6 counts an "out" at frame 100 following person 6, who does not cross -> extra/person
   7  crosses at frame 170; track 7 follows it to frame 168, is lost, and its pending crossing is
      counted at frame 205, when the person is 1.75 m on                     -> paired, no error
+  8  comes into view at frame 220 and crosses at frame 222 (not countable: in view on only 2 frames
+     before it, birth_hits is 3); track 8 counts it                       -> extra/uncountable
+  10 the same at frame 252, and nothing counts it                         -> no error
+  11 crosses at frame 290 with its centre left of the image (u < 0) all along, not counted -> no error
+  12 crosses at frame 4 with FROM at 2, not counted                       -> no error
 """
 import csv
 import os
@@ -47,6 +52,8 @@ def check(d):
         f.write(f"line.ground.p1_mm = {','.join(map(str, P1))}\n")
         f.write(f"line.ground.in_side_mm = {','.join(map(str, IN_SIDE))}\n")
         f.write("line.ground.hysteresis_mm = 300\n")
+    with open(f"{d}/r/calib.ini", "w") as f:
+        f.write("width = 640\nheight = 480\n")
     truth, ours = [], []  # (frame, id, xyz)
 
     def walk(rows, who, x, s_of_frame, frames):
@@ -65,15 +72,22 @@ def check(d):
     walk(ours, 6, -480, lambda fr: -1500, range(90, 110))
     walk(truth, 7, -2000, lambda fr: 1000 - 50 * (fr - 150), range(150, 211))
     walk(ours, 7, -1980, lambda fr: 1000 - 50 * (fr - 150), range(152, 169))
-    t_events = [(20, 1, "out"), (40, 2, "out"), (60, 3, "out"), (140, 5, "out"), (170, 7, "out")]
-    o_events = [(21, 1, "out"), (80, 9, "in"), (100, 6, "out"), (205, 7, "out")]
+    walk(truth, 8, 500, lambda fr: 1000 - 50 * (fr - 202), range(220, 240))
+    walk(ours, 8, 520, lambda fr: 1000 - 50 * (fr - 202), range(221, 240))
+    walk(truth, 10, 1500, lambda fr: 1000 - 50 * (fr - 232), range(250, 270))
+    walk(truth, 11, -3000, lambda fr: 1000 - 50 * (fr - 270), range(260, 300))
+    walk(truth, 12, 3500, lambda fr: 1000 - 50 * (fr + 16), range(0, 20))
+    t_events = [(4, 12, "out"), (20, 1, "out"), (40, 2, "out"), (60, 3, "out"), (140, 5, "out"), (170, 7, "out"),
+                (222, 8, "out"), (252, 10, "out"), (290, 11, "out")]
+    o_events = [(21, 1, "out"), (80, 9, "in"), (100, 6, "out"), (205, 7, "out"), (223, 8, "out")]
 
     def write_tracks(path, rows, truth_cols):
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["frame", "id", "x_mm", "y_mm", "z_mm", "u", "v"] + (["bbox_x", "bbox_y", "bbox_w", "bbox_h"] if truth_cols else ["d"]))
             for fr, who, (x, y, z) in sorted(rows):
-                w.writerow([fr, who, x, y, z, 0, 0] + ([0, 0, 10, 10] if truth_cols else [5.0]))
+                u = -5 if who == 11 else 100  # person 11's centre is left of the image
+                w.writerow([fr, who, x, y, z, u, 100] + ([0, 0, 10, 10] if truth_cols else [5.0]))
 
     def write_events(path, rows):
         with open(path, "w", newline="") as f:
@@ -86,7 +100,7 @@ def check(d):
     write_tracks(f"{d}/tracks.csv", ours, False)
     write_events(f"{d}/r/truth/events.csv", t_events)
     write_events(f"{d}/events.csv", o_events)
-    out = subprocess.run([sys.executable, TOOL, f"{d}/r", f"{d}/events.csv", f"{d}/tracks.csv", "--from", "0", "--label", "t"],
+    out = subprocess.run([sys.executable, TOOL, f"{d}/r", f"{d}/events.csv", f"{d}/tracks.csv", "--from", "2", "--label", "t"],
                          capture_output=True, text=True)
     print(out.stdout, out.stderr)
     if out.returncode != 0:
@@ -94,13 +108,14 @@ def check(d):
         return 1
     last = out.stdout.strip().splitlines()[-1]
     want = ("t count errors by cause: miss/band 1, miss/overlap 1, miss/no_track 1, miss/own_track 0, miss/merged 0, "
-            "extra/band 0, extra/person 1, extra/no_person 1 (truth 5, counted 4)")
+            "extra/band 0, extra/person 1, extra/no_person 1, extra/uncountable 1 "
+            "(countable 5 of 9 truth crossings, counted 5)")
     if last != want:
         print(f"FAIL: summary\n  got  {last}\n  want {want}")
         return 1
     for line in ("miss/no_track  frame   40 person   2", "miss/overlap   frame   60 person   3",
                  "miss/band      frame  140 person   5", "extra/no_person frame   80 track   9",
-                 "extra/person    frame  100 track   6"):
+                 "extra/person    frame  100 track   6", "extra/uncountable frame  223 track   8"):
         if " ".join(f"t {line}".split()) not in " ".join(out.stdout.split()):
             print(f"FAIL: missing line '{line}'")
             return 1
