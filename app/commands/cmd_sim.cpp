@@ -1,4 +1,4 @@
-// app/commands/cmd_sim.cpp — `headcount sim --scenario S.ini --out DIR [--frames N]`: render a scenario to a replay directory.
+// app/commands/cmd_sim.cpp — `headcount sim --scenario S.ini --out DIR [--frames N] [--set K=V]`: render a scenario to a replay directory.
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -15,7 +15,7 @@
 namespace hc::app {
 
 static const char kSimHelp[] =
-    "usage: headcount sim --scenario S.ini --out DIR [--frames N] [--seed N] [--no-truth]\n"
+    "usage: headcount sim --scenario S.ini --out DIR [--frames N] [--seed N] [--set KEY=VALUE ...] [--no-truth]\n"
     "\n"
     "Renders a simulator scenario (docs/sim.md) into a replay directory (docs/replay-format.md):\n"
     "calib.ini, site.conf, left/ and right/ PNG frames and, unless --no-truth, truth/ with\n"
@@ -25,6 +25,8 @@ static const char kSimHelp[] =
     "  --out DIR        output directory (created; existing frames are overwritten)\n"
     "  --frames N       render N frames instead of the scenario's `frames` (needed when it is 0)\n"
     "  --seed N         override the scenario's seed\n"
+    "  --set KEY=VALUE  override a scenario key after the file (docs/sim.md), e.g.\n"
+    "                   --set personal_space_mm=300; repeatable, applied in order\n"
     "  --no-truth       write only calib.ini, site.conf and the frames\n"
     "\n"
     "The image geometry (width, height, focal_px, cx, cy, baseline_mm, fps) is the scenario's.\n"
@@ -49,7 +51,7 @@ void mosaic(const hal::ImageBuffer& rgb, const char* pattern, std::vector<std::u
 int cmd_sim(int argc, char** argv) {
   Args args(argc, argv, 1,
             {{"--scenario", true, false}, {"--out", true, false}, {"--frames", true, false}, {"--seed", true, false},
-             {"--no-truth", false, false}});
+             {"--set", true, true}, {"--no-truth", false, false}});
   if (args.help()) {
     std::fputs(kSimHelp, stdout);
     return 0;
@@ -62,6 +64,13 @@ int cmd_sim(int argc, char** argv) {
   if (!drivers::sim::load_scenario(args.get("--scenario"), sc, err)) {
     std::fprintf(stderr, "headcount sim: %s\n", err.c_str());
     return 1;
+  }
+  for (const std::string& kv : args.all("--set")) {
+    if (kv.find('=') == std::string::npos) return usage_error("sim", "--set needs KEY=VALUE, got '" + kv + "'");
+    if (!drivers::sim::override_scenario(kv, "--set", sc, err)) {
+      std::fprintf(stderr, "headcount sim: %s\n", err.c_str());
+      return 1;
+    }
   }
   std::uint32_t frames = sc.frames;
   if (args.has("--frames")) {

@@ -237,6 +237,16 @@ bool parse_scenario(const std::string& text, const std::string& origin, Scenario
   return true;
 }
 
+bool override_scenario(const std::string& text, const std::string& origin, Scenario& sc, std::string& err) {
+  Scenario out = sc;
+  if (!for_each_ini_line(text, origin, err, [&](const std::string& key, const std::string& val, std::string& why) {
+        return apply(out, key, val, why);
+      }))
+    return false;
+  sc = out;
+  return true;
+}
+
 bool load_scenario(const std::string& path, Scenario& out, std::string& err) {
   std::ifstream in(path);
   if (!in) {

@@ -79,6 +79,9 @@ struct Scenario {
 // and malformed values are errors "ORIGIN:LINE: why". Allocates (configuration time).
 bool parse_scenario(const std::string& text, const std::string& origin, Scenario& out, std::string& err);
 bool load_scenario(const std::string& path, Scenario& out, std::string& err);
+// Applies more scenario lines on top of `sc` (`headcount sim --set KEY=VALUE`), by the same rules;
+// errors read "ORIGIN:LINE: why".
+bool override_scenario(const std::string& text, const std::string& origin, Scenario& sc, std::string& err);
 
 // The built-in scenario `camera.driver = sim` uses when sim.scenario is empty: an endless,
 // moderately busy atrium on both floors with one line per floor and a zone on each.

@@ -272,10 +272,20 @@ void Scene::step() {
       --p.dwell_frames;
     } else {
       const double before = p.s_mm;
-      const double next = p.s_mm + p.dir * p.speed_mmps * dt;
-      if (!make_way(p, next)) continue;  // behind someone walking the same way: wait a frame (nothing moved)
-      p.s_mm = next;
-      p.phase += kPi * p.speed_mmps * dt / 700.0;  // one step every 700 mm
+      const double step_mm = p.dir * p.speed_mmps * dt;
+      if (make_way(p, p.s_mm + step_mm)) {
+        p.s_mm += step_mm;
+        p.phase += kPi * p.speed_mmps * dt / 700.0;  // one step every 700 mm
+      } else {
+        // Behind someone walking the same way (or giving way): the longest of 7/8, 6/8 .. 1/8 of the
+        // step that the rule allows, so a follower keeps pace rather than stopping every other
+        // frame; none: wait a frame (nothing moved).
+        int k = 7;
+        while (k > 0 && !make_way(p, p.s_mm + step_mm * k / 8)) --k;
+        if (k == 0) continue;
+        p.s_mm += step_mm * k / 8;
+        p.phase += kPi * p.speed_mmps * dt * k / 8 / 700.0;
+      }
       auto passed = [&](double at) { return at >= 0 && ((before < at && p.s_mm >= at) || (before > at && p.s_mm <= at)); };
       if (passed(p.dwell_at_mm)) {
         p.dwell_frames = static_cast<std::int32_t>(uniform(sc_.dwell_min_s, sc_.dwell_max_s) * sim_fps_);

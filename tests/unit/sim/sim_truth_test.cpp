@@ -239,6 +239,68 @@ TEST(SimTruth, WithPersonalSpacePeopleDoNotWalkThroughEachOther) {
   EXPECT_LT(on, 0.2 * off);   // and mostly keeps apart with it
 }
 
+// Share of walking steps (frames 60-600 of dense.ini, personal space on) that are a lone stop: a
+// person not dwelling who stood still for exactly one frame between two moving frames.
+double lone_stop_share(double personal_space_mm) {
+  hc::drivers::sim::Scenario sc;
+  std::string err;
+  EXPECT_TRUE(hc::drivers::sim::load_scenario(std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/dense.ini", sc, err))
+      << err;
+  sc.personal_space_mm = personal_space_mm;
+  hc::drivers::sim::Scene scene;
+  EXPECT_TRUE(scene.init(sc, geometry_only(), 0, err)) << err;
+  constexpr int kN = hc::drivers::sim::kMaxPeople;
+  std::int32_t id[kN] = {};
+  double s[kN] = {};
+  int moved[kN][2] = {};  // the last two frames: 1 moved, 0 still, -1 unknown
+  long steps = 0, lone = 0;
+  for (int a = 0; a < kN; ++a) moved[a][0] = moved[a][1] = -1;
+  for (int f = 0; f < 600; ++f) {
+    scene.step();
+    for (int a = 0; a < kN; ++a) {
+      const auto& p = scene.person(a);
+      if (!p.active || p.id != id[a] || p.dwell_frames > 0) {
+        id[a] = p.active ? p.id : 0;
+        s[a] = p.s_mm;
+        moved[a][0] = moved[a][1] = -1;
+        continue;
+      }
+      const int now = std::fabs(p.s_mm - s[a]) > 1e-9 ? 1 : 0;
+      s[a] = p.s_mm;
+      if (f >= 60) {
+        ++steps;
+        if (now == 1 && moved[a][1] == 0 && moved[a][0] == 1) ++lone;
+      }
+      moved[a][0] = moved[a][1];
+      moved[a][1] = now;
+    }
+  }
+  EXPECT_GT(steps, 5000);
+  return steps > 0 ? static_cast<double>(lone) / static_cast<double>(steps) : 1.0;
+}
+
+TEST(SimTruth, WithPersonalSpaceFollowersKeepPaceRatherThanStopAndGo) {
+  // Before 2026-12-25 a follower closer than two personal spaces waited a whole frame and then took
+  // a whole step: 7.3 % of dense.ini's steps at 300 mm were such lone stops, a jerk no walker makes.
+  const double share = lone_stop_share(300);
+  std::printf("dense.ini, personal space 300 mm: lone one-frame stops %.2f %% of walking steps\n", 100 * share);
+  EXPECT_LT(share, 0.01);
+}
+
+TEST(SimScenario, SetOverridesOneKeyAndKeepsTheRest) {
+  hc::drivers::sim::Scenario sc;
+  std::string err;
+  ASSERT_TRUE(hc::drivers::sim::parse_scenario("seed = 4\npersonal_space_mm = 0\narrival_per_min = 12\n", "t", sc, err)) << err;
+  ASSERT_TRUE(hc::drivers::sim::override_scenario("personal_space_mm=300", "--set", sc, err)) << err;
+  EXPECT_EQ(sc.personal_space_mm, 300);
+  EXPECT_EQ(sc.seed, 4u);
+  EXPECT_EQ(sc.arrival_per_min, 12);
+  EXPECT_FALSE(hc::drivers::sim::override_scenario("personal_space_mm=-5", "--set", sc, err));
+  EXPECT_EQ(sc.personal_space_mm, 300) << "a rejected override leaves the scenario as it was";
+  EXPECT_FALSE(hc::drivers::sim::override_scenario("no_such_key=1", "--set", sc, err));
+  EXPECT_NE(err.find("--set:1"), std::string::npos) << err;
+}
+
 TEST(SimTruth, ZoneOccupancyCountsPeopleWhoseCogIsInTheBox) {
   hc::drivers::sim::Scenario sc;
   std::string err;
