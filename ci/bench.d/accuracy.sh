@@ -6,7 +6,8 @@
 # 2 px (z <= b*f/2; `headcount eval --max-range-mm`). "5m,whole" is err@5m% over the people wholly in
 # view only (their visible box clear of the image border, and of the left image's strip u < d + r that
 # the right camera cannot see). After the table, every scenario is rendered again with two held-out
-# seeds and scored the same way (shadow detection on).
+# seeds and scored the same way (shadow detection on), and once more with the shipped seeds and people
+# who keep out of each other's way (`headcount sim --set personal_space_mm=300`; docs/sim.md).
 set -u
 build=${1:-build}
 hc="$build/headcount"
@@ -34,6 +35,30 @@ for f in sys.argv[2:]:
                 tot[k] += int(v)
 print(f"{sys.argv[1]}: count errors by cause, summed over {len(sys.argv) - 2} renders: " +
       ", ".join(f"{k} {v}" for k, v in tot.items()))
+PY
+}
+render_row() {  # EVAL_JSON NAME [SEED]: one row of the held-out and physical-crowd tables
+  python3 - "$@" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+err = sum(abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"]) for l in j["lines"])
+n = sum(l["truth_in"] + l["truth_out"] for l in j["lines"])
+seed = f" {sys.argv[3]:>6}" if len(sys.argv) > 3 else ""
+print(f"{sys.argv[2]:<16}{seed} {f'{err}/{n}':<22} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f}")
+PY
+}
+renders_total() {  # WHAT EVAL_JSON...: count error, mean MOTA and ID switches over the renders
+  python3 - "$@" <<'PY'
+import json, sys
+err = n = sw = 0; m = []
+for f in sys.argv[2:]:
+    j = json.load(open(f)); m.append(j["mota"]); sw += j["id_switches"]
+    for l in j["lines"]:
+        err += abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"])
+        n += l["truth_in"] + l["truth_out"]
+if m:
+    print(f"{sys.argv[1]}: {len(m)} renders, |counted - countable| = {err} of {n} countable crossings, "
+          f"mean MOTA {sum(m)/len(m):.4f}, ID switches {sw}")
 PY
 }
 printf '%-16s %-7s %-28s %6s %6s %7s %8s %8s %8s %9s %9s\n' scenario shadow "count acc (min line/dir)" MOTA IDF1 "IDSW/100" "err@5m%" "shadowF" "shdw>fg%" "MOTA<=2px" "5m,whole"
@@ -130,27 +155,35 @@ for s in "$src"/board/host-sim/scenarios/*.ini; do
        ! "$hc" eval "$out" --board "$src/board/host-sim" --json "$out.held.json" >"$out.txt" 2>&1; then
       echo "accuracy: held-out $name seed $seed failed"; status=1; continue
     fi
-    python3 - "$out.held.json" "$name" "$seed" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1]))
-err = sum(abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"]) for l in j["lines"])
-n = sum(l["truth_in"] + l["truth_out"] for l in j["lines"])
-print(f"{sys.argv[2]:<16} {sys.argv[3]:>6} {f'{err}/{n}':<22} {j['mota']:6.3f} {j['idf1']:6.3f} {j['idsw_per_100_tracks']:8.2f}")
-PY
+    render_row "$out.held.json" "$name" "$seed"
     count_causes "$out" "$out.held.json" "$out.causes.txt"
     rm -rf "$out"
   done
 done
-python3 - "$tmp" <<'PY'
-import glob, json, os, sys
-err = n = 0; m = []
-for f in sorted(glob.glob(os.path.join(sys.argv[1], "held_*.held.json"))):
-    j = json.load(open(f)); m.append(j["mota"])
-    for l in j["lines"]:
-        err += abs(l["in"] - l["truth_in"]) + abs(l["out"] - l["truth_out"])
-        n += l["truth_in"] + l["truth_out"]
-if m:
-    print(f"held out: {len(m)} renders, |counted - countable| = {err} of {n} countable crossings, mean MOTA {sum(m)/len(m):.4f}")
-PY
+renders_total "held out" "$tmp"/held_*.held.json
 sum_causes "held out" "$tmp"/held_*.causes.txt
+
+# Physical crowds: the shipped scenarios and seeds with personal space on (docs/sim.md). In the
+# renders above people walk through each other (in dense.ini 14 % of person-frames overlap someone
+# closer than 300 mm), which no crowd does; here they follow at 600 mm or more, step aside from
+# 900 mm, and give way where paths cross. The scenes differ (queues form), so the countable
+# crossings differ too. Nothing was chosen on these renders.
+echo
+echo "physical crowds (shipped seeds, personal_space_mm = 300; shadow detection on):"
+printf '%-16s %-22s %6s %6s %8s\n' scenario "count error/countable" MOTA IDF1 "IDSW/100"
+for s in "$src"/board/host-sim/scenarios/*.ini; do
+  name=$(basename "$s" .ini)
+  frames=()
+  grep -Eq '^frames *= *0' "$s" && frames=(--frames 300)
+  out="$tmp/phys_${name}"
+  if ! "$hc" sim --scenario "$s" --set personal_space_mm=300 --out "$out" "${frames[@]}" >"$out.sim.log" 2>&1 ||
+     ! "$hc" eval "$out" --board "$src/board/host-sim" --json "$out.phys.json" >"$out.txt" 2>&1; then
+    echo "accuracy: physical-crowd $name failed"; status=1; continue
+  fi
+  render_row "$out.phys.json" "$name"
+  count_causes "$out" "$out.phys.json" "$out.causes.txt"
+  rm -rf "$out"
+done
+renders_total "physical crowds" "$tmp"/phys_*.phys.json
+sum_causes "physical crowds" "$tmp"/phys_*.causes.txt
 exit $status
