@@ -76,4 +76,18 @@ for b in e["pos_err"]:
     assert 0 <= b["pairs_whole"] <= b["pairs"] and b["mean_mm"] <= 500, b
 print(f"eval: MOTA {e['mota']:.3f} IDF1 {e['idf1']:.3f}, counts match replay --settle")
 PY
+# sim --set: a scenario key overridden after the file. --set seed=N renders what --seed N renders,
+# another seed renders something else; a bad key or value is a scenario error (1) naming --set, a
+# --set without '=' a usage error (2).
+for a in "--seed 77" "--set seed=77" "--seed 78"; do
+  # shellcheck disable=SC2086
+  "$HEADCOUNT" sim --scenario "$scen" --out "$TMP/s_${a##*[ =]}_${a%% *}" --frames 12 $a >/dev/null 2>&1 || fail "sim $a"
+done
+cmp -s "$TMP/s_77_--seed/truth/tracks.csv" "$TMP/s_77_--set/truth/tracks.csv" || fail "--set seed=77 differs from --seed 77"
+cmp -s "$TMP/s_77_--seed/left/000011.png" "$TMP/s_77_--set/left/000011.png" || fail "--set seed=77 frame differs"
+cmp -s "$TMP/s_77_--seed/left/000011.png" "$TMP/s_78_--seed/left/000011.png" && fail "seeds 77 and 78 render the same"
+"$HEADCOUNT" sim --scenario "$scen" --out "$TMP/s_bad" --frames 1 --set no_such_key=1 >/dev/null 2>"$TMP/s_bad.log"
+[ $? -eq 1 ] && grep -q -- '--set:1' "$TMP/s_bad.log" || fail "unknown --set key: $(cat "$TMP/s_bad.log")"
+"$HEADCOUNT" sim --scenario "$scen" --out "$TMP/s_bad" --frames 1 --set personal_space_mm >/dev/null 2>&1
+[ $? -eq 2 ] || fail "--set without = not a usage error"
 echo "PASS"
