@@ -199,16 +199,21 @@ TEST(SimTruth, PeopleNeverJumpBetweenFloorHeights) {
   }
 }
 
-// Share of (person, frame) pairs, frames 60-600 of dense.ini, with someone else on the same floor
-// closer than 300 mm (centre to centre on the floor: bodies overlapping).
-double overlapping_share(double personal_space_mm) {
+// dense.ini's scene (geometry only) with the given personal space.
+void init_dense(double personal_space_mm, hc::drivers::sim::Scene& scene) {
   hc::drivers::sim::Scenario sc;
   std::string err;
   EXPECT_TRUE(hc::drivers::sim::load_scenario(std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/dense.ini", sc, err))
       << err;
   sc.personal_space_mm = personal_space_mm;
-  hc::drivers::sim::Scene scene;
   EXPECT_TRUE(scene.init(sc, geometry_only(), 0, err)) << err;
+}
+
+// Share of (person, frame) pairs, frames 60-600 of dense.ini, with someone else on the same floor
+// closer than 300 mm (centre to centre on the floor: bodies overlapping).
+double overlapping_share(double personal_space_mm) {
+  hc::drivers::sim::Scene scene;
+  init_dense(personal_space_mm, scene);
   long pairs = 0, close = 0;
   for (int f = 0; f < 600; ++f) {
     scene.step();
@@ -242,13 +247,8 @@ TEST(SimTruth, WithPersonalSpacePeopleDoNotWalkThroughEachOther) {
 // Share of walking steps (frames 60-600 of dense.ini, personal space on) that are a lone stop: a
 // person not dwelling who stood still for exactly one frame between two moving frames.
 double lone_stop_share(double personal_space_mm) {
-  hc::drivers::sim::Scenario sc;
-  std::string err;
-  EXPECT_TRUE(hc::drivers::sim::load_scenario(std::string(HC_SOURCE_DIR) + "/board/host-sim/scenarios/dense.ini", sc, err))
-      << err;
-  sc.personal_space_mm = personal_space_mm;
   hc::drivers::sim::Scene scene;
-  EXPECT_TRUE(scene.init(sc, geometry_only(), 0, err)) << err;
+  init_dense(personal_space_mm, scene);
   constexpr int kN = hc::drivers::sim::kMaxPeople;
   std::int32_t id[kN] = {};
   double s[kN] = {};
