@@ -227,9 +227,9 @@ int cmd_replay(int argc, char** argv) {
         if (verbose) {
           const fw::PipelineDiagnostics d = pipe.diagnostics();
           std::fprintf(stderr,
-                       "frame %u: fg %u px, regions %d, person-sized %d, tracks %d (confirmed %d), on background %u px, ghosts %u, bad covariance %u, guided cuts %u\n",
+                       "frame %u: fg %u px, regions %d, person-sized %d, tracks %d (confirmed %d), on background %u px, ghosts %u (vacated places %u), bad covariance %u, guided cuts %u\n",
                        frame, out.foreground_px, d.regions, d.measurements, out.n_tracks, out.people_tracked,
-                       d.bg_depth_dropped_px, d.ghost_regions, d.bad_covariance, d.guided_cuts);
+                       d.bg_depth_dropped_px, d.ghost_regions, d.vacated_places, d.bad_covariance, d.guided_cuts);
           const fw::Region* rg = nullptr;
           const int nr = pipe.regions(&rg);
           for (int i = 0; i < nr; ++i)

@@ -634,19 +634,21 @@ ImageView<const std::uint8_t> BackgroundModel::background() const {
 }
 
 std::uint32_t BackgroundModel::absorb(ImageView<const std::uint8_t> frame, ImageView<const std::uint8_t> fg_mask,
-                                      int x0, int y0, int x1, int y1) {
+                                      int x0, int y0, int x1, int y1, ImageView<const std::uint8_t> only) {
   if (!s_ || s_->learning || !frame.valid() || frame.width != s_->w || frame.height != s_->h ||
       frame.channels != s_->c || !fg_mask.valid() || fg_mask.width != s_->w || fg_mask.height != s_->h)
     return 0;
+  const bool select = only.valid() && only.width == s_->w && only.height == s_->h;
   State& s = *s_;
   x0 = std::max(0, x0), y0 = std::max(0, y0), x1 = std::min(s.w - 1, x1), y1 = std::min(s.h - 1, y1);
   std::uint32_t n = 0;
   for (int y = y0; y <= y1; ++y) {
     const std::uint8_t* in = frame.row(y);
     const std::uint8_t* m = fg_mask.row(y);
+    const std::uint8_t* sel = select ? only.row(y) : nullptr;
     const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(y) * s.w * s.c;
     for (int x = x0; x <= x1; ++x) {
-      if (m[x] == kLabelBackground) continue;
+      if (m[x] == kLabelBackground || (sel && sel[x] == 0)) continue;
       ++n;
       for (int c = 0; c < s.c; ++c) {
         const std::ptrdiff_t i = off + x * s.c + c;

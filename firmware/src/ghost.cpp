@@ -1,6 +1,8 @@
 // firmware/src/ghost.cpp — the revealed-surface test of ghost.hpp, on sums over a region's pixels.
 #include "firmware/ghost.hpp"
 
+#include "firmware/bg_depth.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 
@@ -53,6 +55,45 @@ bool is_revealed_surface(ImageView<const std::uint8_t> frame, ImageView<const st
   for (int c = 0; c < 3; ++c) dev += std::llabs(sum_i[c] * lb - sum_b[c] * li);
   // li * lb < (640*480*765)^2 ~ 5.6e16: dev * 2048 would overflow for huge regions, so compare in steps.
   return dev / li * 2048 / lb <= p.max_chroma_q8;
+}
+
+PixelBox vacated_window(const Region& r, int min_w_px, int min_h_px, int width, int height) {
+  const int grow_x = std::max(0, min_w_px - (r.max_u - r.min_u + 1) + 1) / 2;
+  const int grow_y = std::max(0, min_h_px - (r.max_v - r.min_v + 1) + 1) / 2;
+  PixelBox b;
+  b.x0 = std::max<int>(0, r.min_u - grow_x), b.x1 = std::min<int>(width - 1, r.max_u + grow_x);
+  b.y0 = std::max<int>(0, r.min_v - grow_y), b.y1 = std::min<int>(height - 1, r.max_v + grow_y);
+  return b;
+}
+
+bool is_vacated_place(ImageView<const std::uint16_t> disparity_q4, ImageView<const std::uint16_t> bg_disparity_q4,
+                      ImageView<const std::uint8_t> drop_mask, const Region& r, int min_w_px, int min_h_px,
+                      const GhostParams& p) {
+  if (!p.enabled || p.vacated_max_kept_pct <= 0 || !disparity_q4.valid() || !bg_disparity_q4.valid() ||
+      !drop_mask.valid() || bg_disparity_q4.width != disparity_q4.width || bg_disparity_q4.height != disparity_q4.height ||
+      drop_mask.width != disparity_q4.width || drop_mask.height != disparity_q4.height)
+    return false;
+  const PixelBox b = vacated_window(r, min_w_px, min_h_px, disparity_q4.width, disparity_q4.height);
+  const int x0 = b.x0, y0 = b.y0, x1 = b.x1, y1 = b.y1;
+  if (y0 > y1 || x0 > x1) return false;
+  const int step_y = std::max(1, (y1 - y0 + kGhostGrid) / kGhostGrid), step_x = std::max(1, (x1 - x0 + kGhostGrid) / kGhostGrid);
+  std::int32_t n_kept = 0, n_dropped = 0, n_behind = 0;
+  for (int y = y0; y <= y1; y += step_y) {
+    const std::uint16_t* d = disparity_q4.row(y);
+    const std::uint16_t* bd = bg_disparity_q4.row(y);
+    const std::uint8_t* m = drop_mask.row(y);
+    for (int x = x0; x <= x1; x += step_x) {
+      if (m[x] != kDepthKept) {
+        ++n_dropped;
+        n_behind += m[x] == kDepthBehind;
+      } else if (d[x] != 0 && bd[x] != 0) {
+        ++n_kept;  // judged against a background disparity and kept
+      }
+    }
+  }
+  const std::int32_t n = n_kept + n_dropped;
+  if (n < kVacatedMinSamples) return false;
+  return n_kept * 100 <= n * p.vacated_max_kept_pct && n_behind * 100 >= n * p.vacated_min_behind_pct;
 }
 
 void GhostPlaces::begin_frame() {

@@ -22,10 +22,12 @@ class PipelineImpl {
   Tracker tracker;
   Counter counter;
   StaticImage<std::uint8_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> gray_left, gray_right, mask_left, mask_right;
+  StaticImage<std::uint8_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> depth_drop;  // drop_background_depth's record
   StaticImage<std::uint16_t, hc::cap::kMaxWidth, hc::cap::kMaxHeight> disparity_q4, bg_disparity_q4;
   bool bg_disparity_valid = false;   // matched since learning last ended
   std::uint32_t bg_depth_dropped = 0;
   std::uint32_t ghost_regions = 0;  // since init
+  std::uint32_t vacated_places = 0;  // since init: of them, places someone left (is_vacated_place)
   std::uint32_t guided_cuts = 0;    // candidates cut between tracks (guided_split.hpp), since init
   GhostPlaces ghost_places;
   Region regions[hc::cap::kMaxRegions];
@@ -54,20 +56,40 @@ void set_up_from_floor(const CountLineDef& l, LabelParams& lp) {
   for (int k = 0; k < 3; ++k) lp.up_q12[k] = static_cast<std::int32_t>(std::lround(sgn * 4096.0 * n[k] / len));
 }
 
-// Regions that are the background surface lit again (ghost.hpp), seen so at one place for long
-// enough, are dropped and their pixels taken into both backgrounds.
+// Regions that are the background surface lit again, or a place someone who was learned into the
+// background has left (ghost.hpp), seen so at one place for long enough, are dropped and their
+// pixels taken into both backgrounds. After a vacated place the background's disparity is matched
+// again on the next frame (it held the person's depth there).
 void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
+  // Vacated places found this frame, taken in after the loop (the depth test's record is read for
+  // every region first). When full, a further one waits: its region is kept and judged next frame.
+  constexpr int kMaxVacated = 4;
+  PixelBox vacated_at[kMaxVacated];
+  int vacated_d_px[kMaxVacated], n_vacated = 0;
   int kept = 0;
   p.ghost_places.begin_frame();
   for (int i = 0; i < p.n_regions; ++i) {
     const Region r = p.regions[i];
-    if (r.n_px >= p.cfg.label.min_region_px &&
-        is_revealed_surface(in.left, p.bg_left.background(), p.disparity_q4.view(), p.bg_disparity_q4.view(), r,
-                            p.cfg.ghost) &&
+    if (r.n_px < p.cfg.label.min_region_px) {
+      p.regions[kept++] = r;
+      continue;
+    }
+    // A person's size at the region's depth, px = mm * d / b.
+    const auto px = [&](int mm) { return static_cast<int>(std::int64_t{mm} * r.disparity_q8 / std::max<std::int64_t>(1, p.geo.baseline_q8)); };
+    const int win_w = px(p.cfg.ghost.vacated_width_mm), win_h = px(p.cfg.ghost.vacated_height_mm);
+    const bool vacated = n_vacated < kMaxVacated && is_vacated_place(p.disparity_q4.view(), p.bg_disparity_q4.view(),
+                                                                     p.depth_drop.view(), r, win_w, win_h, p.cfg.ghost);
+    if ((vacated || is_revealed_surface(in.left, p.bg_left.background(), p.disparity_q4.view(),
+                                        p.bg_disparity_q4.view(), r, p.cfg.ghost)) &&
         p.ghost_places.confirm(r, p.cfg.ghost.frames)) {
       p.bg_left.absorb(in.left, p.mask_left.view(), r.min_u, r.min_v, r.max_u, r.max_v);
       const int d_px = (r.disparity_q8 + 128) >> 8;  // the same patch in the right image
-      p.bg_right.absorb(in.right, p.mask_right.view(), r.min_u - d_px - 1, r.min_v, r.max_u - d_px + 1, r.max_v);
+      if (vacated) {
+        vacated_at[n_vacated] = vacated_window(r, win_w, win_h, p.cfg.width, p.cfg.height);
+        vacated_d_px[n_vacated++] = d_px;
+      } else {
+        p.bg_right.absorb(in.right, p.mask_right.view(), r.min_u - d_px - 1, r.min_v, r.max_u - d_px + 1, r.max_v);
+      }
       ++p.ghost_regions;
       continue;
     }
@@ -75,6 +97,26 @@ void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
   }
   p.ghost_places.end_frame();
   p.n_regions = kept;
+  // The place around each: in the left image the window's foreground that the depth test dropped
+  // or that has no disparity (what kept a disparity there is somebody else, passing); in the right
+  // image the window's foreground, from the region's disparity to the learned person's (up to
+  // surface_pct more: the most a learned person differs from the surface they hid and the matcher
+  // would still have paired them).
+  for (int k = 0; k < n_vacated; ++k) {
+    const PixelBox& b = vacated_at[k];
+    for (int y = b.y0; y <= b.y1; ++y) {
+      std::uint8_t* m = p.depth_drop.view().row(y);
+      const std::uint16_t* d = p.disparity_q4.view().row(y);
+      for (int x = b.x0; x <= b.x1; ++x)
+        if (d[x] == 0 && m[x] == kDepthKept) m[x] = kDepthOnSurface;  // the record is not read again this frame
+    }
+    p.bg_left.absorb(in.left, p.mask_left.view(), b.x0, b.y0, b.x1, b.y1, p.depth_drop.view());
+    const int d_px = vacated_d_px[k];
+    const int pad = std::max(1, (d_px * p.cfg.ghost.surface_pct + 99) / 100);
+    p.bg_right.absorb(in.right, p.mask_right.view(), b.x0 - d_px - pad, b.y0, b.x1 - d_px + 1, b.y1);
+    ++p.vacated_places;
+    p.bg_disparity_valid = false;  // matched again at the start of the next frame
+  }
 }
 }  // namespace
 
@@ -119,7 +161,8 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
   if (!p.counter.init(count_lines, cfg.n_lines, cfg.zones, cfg.n_zones, cfg.count_confirm_frames, pickup_q4))
     return PipelineStatus::bad_geometry;
   if (!p.gray_left.resize(w, h) || !p.gray_right.resize(w, h) || !p.mask_left.resize(w, h) ||
-      !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h) || !p.bg_disparity_q4.resize(w, h))
+      !p.mask_right.resize(w, h) || !p.disparity_q4.resize(w, h) || !p.bg_disparity_q4.resize(w, h) ||
+      !p.depth_drop.resize(w, h))
     return PipelineStatus::too_large;
   impl_ = std::move(impl);
   return PipelineStatus::ok;
@@ -183,7 +226,8 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     else
       refine_subpixel(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(), p.cfg.subpixel);
     if (p.cfg.bg_depth.enabled)
-      p.bg_depth_dropped = drop_background_depth(p.disparity_q4.view(), p.bg_disparity_q4.view(), p.cfg.bg_depth);
+      p.bg_depth_dropped = drop_background_depth(p.disparity_q4.view(), p.bg_disparity_q4.view(), p.cfg.bg_depth,
+                                                 p.depth_drop.view(), p.cfg.ghost.behind_q4);
   }
   const std::uint64_t t3 = now();
   if (vision) {
@@ -347,6 +391,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
   d.reidentified = p.tracker.reidentified();
   d.pending_dropped = p.counter.pending_dropped();
   d.ghost_regions = p.ghost_regions;
+  d.vacated_places = p.vacated_places;
   d.guided_cuts = p.guided_cuts;
   return d;
 }

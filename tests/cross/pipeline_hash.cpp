@@ -189,8 +189,8 @@ int main(int argc, char** argv) {
     std::printf("total %s in=%u out=%u\n", cfg->lines[l].name, in_total[static_cast<std::size_t>(l)],
                 out_total[static_cast<std::size_t>(l)]);
   const hc::fw::PipelineDiagnostics d = pipe.diagnostics();
-  std::printf("diag handovers=%u reidentified=%u pending_dropped=%u ghost=%u table_full=%u ambiguous=%u bad_cov=%u\n",
-              d.handovers, d.reidentified, d.pending_dropped, d.ghost_regions, d.track_table_full, d.ambiguous_updates,
-              d.bad_covariance);
+  std::printf("diag handovers=%u reidentified=%u pending_dropped=%u ghost=%u vacated=%u table_full=%u ambiguous=%u bad_cov=%u\n",
+              d.handovers, d.reidentified, d.pending_dropped, d.ghost_regions, d.vacated_places, d.track_table_full,
+              d.ambiguous_updates, d.bad_covariance);
   return 0;
 }

@@ -44,9 +44,10 @@ class BackgroundModel {
   void relearn();
   // Takes the frame's pixels inside the box [x0, x1] x [y0, y1] that fg_mask marks as the background
   // there at once (spread kept): a region judged to be background (ghost.hpp) is not left to the slow
-  // foreground rate. Returns the pixels taken.
+  // foreground rate. When `only` is valid (same size), only pixels where it is non-zero are taken.
+  // Returns the pixels taken.
   std::uint32_t absorb(ImageView<const std::uint8_t> frame, ImageView<const std::uint8_t> fg_mask, int x0, int y0,
-                       int x1, int y1);
+                       int x1, int y1, ImageView<const std::uint8_t> only = {});
   bool learning() const;
   std::uint32_t global_changes() const;  // global changes (most pixels foreground for a few frames) since init
   std::uint32_t gain_rescales() const;   // of them, gain steps followed by scaling the model; the rest relearn

@@ -34,4 +34,13 @@ struct BgDepthParams {
 std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, ImageView<const std::uint16_t> background_q4,
                                     const BgDepthParams& p);
 
+// What the test did at each pixel, for the vacated-place test of ghost.hpp (which sees only what is
+// left): kDepthKept where there is no disparity or it was kept, kDepthOnSurface where it was dropped,
+// kDepthBehind where it was dropped and lay more than behind_q4 behind the background (farther:
+// something seen through the learned background, which then held what has gone since).
+inline constexpr std::uint8_t kDepthKept = 0, kDepthOnSurface = 1, kDepthBehind = 2;
+// As above, and writes every pixel of drop_mask (same size as disparity_q4; not written when invalid).
+std::uint32_t drop_background_depth(ImageView<std::uint16_t> disparity_q4, ImageView<const std::uint16_t> background_q4,
+                                    const BgDepthParams& p, ImageView<std::uint8_t> drop_mask, std::int32_t behind_q4);
+
 }  // namespace hc::fw

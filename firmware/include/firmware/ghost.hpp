@@ -35,6 +35,11 @@ struct GhostParams {
   int min_known_pct = 50;     // at least this share of the pixels has a background disparity
   int tolerance_q4 = 16;      // the region's pixels: disparity within this of the region's
   int frames = 8;             // judged so at the same place (centre within kGhostMovePx) on this many frames
+  // The vacated place (is_vacated_place below); vacated_max_kept_pct 0 = not tested.
+  int vacated_max_kept_pct = 30;   // at most this share of the box's disparities survived the depth test, %
+  int vacated_min_behind_pct = 10;  // ... and at least this share lay behind the learned background, %
+  int behind_q4 = 6;                // "behind": farther than the background's disparity by more than this, 1/16 px
+  int vacated_width_mm = 800, vacated_height_mm = 1800;  // the place judged: at least a person's size (below)
 };
 inline constexpr int kGhostMovePx = 2;
 inline constexpr int kGhostMaxMisses = 3;  // a place not passing the test this many frames in a row is forgotten
@@ -48,6 +53,37 @@ inline constexpr int kGhostGrid = 24;
 bool is_revealed_surface(ImageView<const std::uint8_t> frame, ImageView<const std::uint8_t> background,
                          ImageView<const std::uint16_t> disparity_q4, ImageView<const std::uint16_t> bg_disparity_q4,
                          const Region& r, const GhostParams& p);
+
+// Why a second kind: someone who stood (or lingered) in view while the background learned is
+// learned into both backgrounds and the background's disparity. When they leave, the surface they
+// hid shows through: foreground in the image, and its disparity is the floor's or the wall's, at
+// or behind the learned "background" (their own depth). The depth test drops nearly all of it, but
+// what it leaves (matcher noise 0.1-0.5 px above a surface it is biased on) labels as a region that
+// stays put and is tracked as a person for the minute the slow foreground rate needs (a track for
+// 128 frames at the place of a person who stood through learning, docs/accuracy.md session 24).
+// Judged over the region's box, grown about its centre to at least min_w_px x min_h_px (a
+// person's size at the region's depth: what is left of a vacated place can be a compact blob of a
+// few dozen pixels, all of them kept, inside a silhouette of dropped ones), with the depth test's
+// per-pixel record (bg_depth.hpp; only pixels that had a disparity count): a vacated
+// place has few disparities that survived the test (15-18 % measured on such ghosts, at most
+// 28 %) and many behind the learned background (14-24 %, at least 14 %); a person, even one
+// standing still, keeps most (84-97 % on average at 4-16 m, about 60 % at 16-20 m where a person
+// stands little in front of the wall) and has few behind (under 6 % on average). Its pixels are
+// then taken into both backgrounds (the region's box, and the window's dropped pixels: the place
+// itself, not a passer-by), and the background's disparity is matched again, so that
+// people walking over the place later are judged against the surface that is really there.
+// drop_mask is drop_background_depth()'s record of this frame (kDepth*). The box is sampled as in
+// is_revealed_surface; fewer than kVacatedMinSamples judged pixels decide nothing. No allocation.
+inline constexpr int kVacatedMinSamples = 16;
+// The window judged: r's box grown about its centre to at least min_w_px x min_h_px, clipped to a
+// width x height image (x0 > x1 when nothing is left).
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+};
+PixelBox vacated_window(const Region& r, int min_w_px, int min_h_px, int width, int height);
+bool is_vacated_place(ImageView<const std::uint16_t> disparity_q4, ImageView<const std::uint16_t> bg_disparity_q4,
+                      ImageView<const std::uint8_t> drop_mask, const Region& r, int min_w_px, int min_h_px,
+                      const GhostParams& p);
 
 // A ghost stays where it is; a bright fragment of a walking person that passes the test once moves on.
 // So a region is taken for a ghost only after passing the test on GhostParams::frames frames at the same

@@ -1,6 +1,7 @@
 // tests/unit/tracking/bg_depth_subpixel_test.cpp — SAD sub-pixel fit and the background depth test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -90,6 +91,18 @@ TEST(BgDepth, DropsWhatLiesOnOrBehindTheBackgroundKeepsWhatStandsInFront) {
   EXPECT_EQ(d[5 * kW + 12], 56);
   EXPECT_EQ(d[5 * kW + 13], 0);
   EXPECT_EQ(d[5 * kW + 70], 40);
+  // The same with the per-pixel record: the mismatch 18/16 px behind the floor is "behind" (more
+  // than 8/16), the shadow on it is "on the surface", the rest (kept, or no disparity) "kept".
+  d[5 * kW + 10] = 48, d[5 * kW + 11] = 49, d[5 * kW + 13] = 30;
+  std::vector<std::uint8_t> mark(kW * kH, 9);
+  EXPECT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p, {mark.data(), kW, kH, kW, 1}, 8),
+            3u);
+  EXPECT_EQ(mark[5 * kW + 10], kDepthOnSurface);
+  EXPECT_EQ(mark[5 * kW + 11], kDepthOnSurface);
+  EXPECT_EQ(mark[5 * kW + 12], kDepthKept);
+  EXPECT_EQ(mark[5 * kW + 13], kDepthBehind);
+  EXPECT_EQ(mark[5 * kW + 70], kDepthKept);
+  EXPECT_EQ(std::count(mark.begin(), mark.end(), kDepthKept), kW * kH - 3) << "every other pixel written as kept";
   // A range limit: backgrounds farther than it (disparity below min_background_q4) are not judged.
   d[5 * kW + 10] = 48;
   BgDepthParams near_only = p;
@@ -136,18 +149,28 @@ TEST(BgDepth, RowKernelMatchesThePlainRule) {
     p.margin_q4 = static_cast<int>(rnd() % 8);
     p.margin_pct = static_cast<int>(rnd() % 101);
     p.min_background_q4 = rnd() % 2 ? 0 : static_cast<int>(rnd() % 100);
+    const std::int32_t behind_q4 = static_cast<std::int32_t>(rnd() % 12);
     want = d;
+    std::vector<std::uint8_t> want_mark(d.size(), kDepthKept), mark(d.size(), 77);  // 77: every pixel must be written
     std::uint32_t want_dropped = 0;
     for (std::size_t i = 0; i < want.size(); ++i) {
       if (want[i] == 0 || bg[i] == 0 || bg[i] < p.min_background_q4) continue;
       const std::int64_t margin = std::max<std::int64_t>(p.margin_q4, std::int64_t{bg[i]} * p.margin_pct / 100);
       if (want[i] <= bg[i] + margin) {
+        want_mark[i] = want[i] + behind_q4 < bg[i] ? kDepthBehind : kDepthOnSurface;
         want[i] = 0;
         ++want_dropped;
       }
     }
+    std::vector<std::uint16_t> d2 = d;
     ASSERT_EQ(drop_background_depth({d.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p), want_dropped) << trial;
     ASSERT_EQ(d, want) << trial;
+    ASSERT_EQ(drop_background_depth({d2.data(), kW, kH, kW, 1}, {bg.data(), kW, kH, kW, 1}, p, {mark.data(), kW, kH, kW, 1},
+                                    behind_q4),
+              want_dropped)
+        << trial;
+    ASSERT_EQ(d2, want) << trial << ": the record does not change what is dropped";
+    ASSERT_EQ(mark, want_mark) << trial;
   }
 }
 

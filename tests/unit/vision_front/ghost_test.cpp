@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "firmware/background.hpp"
+#include "firmware/bg_depth.hpp"
 #include "firmware/ghost.hpp"
 #include "front_util.hpp"
 
@@ -141,6 +142,73 @@ TEST(FrontGhost, AbsorbTakesTheBoxsForegroundIntoTheBackgroundAtOnce) {
   EXPECT_EQ(bm.absorb(s.frame.cview(), mask.cview(), 20, 20, 33, 29), static_cast<std::uint32_t>(fg_in_patch()));
   bm.apply(s.frame.cview(), mask.view());
   EXPECT_EQ(fg_in_patch(), 0) << "background from the next frame on";
+}
+
+// A vacated place (ghost.hpp): the background learned a person at 5 px over x 10..39, y 4..43 in
+// front of a wall at 4 px. The depth test's record of this frame: `behind_pct` % of those pixels lay
+// on the wall (dropped, behind the learned person), the rest on the learned person's own depth
+// (dropped), except a block [x0, x1) x [y0, y1) that survived at 5.25 px: the region judged.
+struct Vacated {
+  Img<std::uint16_t> disp{kW, kH, 1, 0}, bg_disp{kW, kH, 1, 64};
+  Img<std::uint8_t> mark{kW, kH, 1, kDepthKept};
+  Region r;
+  Vacated(int behind_pct, int x0, int x1, int y0, int y1) {
+    int i = 0;
+    for (int y = 4; y < 44; ++y)
+      for (int x = 10; x < 40; ++x, ++i) {
+        bg_disp.at(x, y) = 80;
+        mark.at(x, y) = (i * 7 % 100) < behind_pct ? kDepthBehind : kDepthOnSurface;
+      }
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        disp.at(x, y) = 84;
+        mark.at(x, y) = kDepthKept;
+      }
+    r.n_px = (x1 - x0) * (y1 - y0);
+    r.min_u = static_cast<std::int16_t>(x0), r.max_u = static_cast<std::int16_t>(x1 - 1);
+    r.min_v = static_cast<std::int16_t>(y0), r.max_v = static_cast<std::int16_t>(y1 - 1);
+    r.cog_u_q4 = (x0 + x1 - 1) * 8, r.cog_v_q4 = (y0 + y1 - 1) * 8;
+    r.disparity_q8 = 84 * 16;
+  }
+  // The window: at least 30 x 40 px (a person's size at this depth, as the pipeline passes it).
+  bool test(const GhostParams& p = {}, int min_w = 30, int min_h = 40) const {
+    return is_vacated_place(disp.cview(), bg_disp.cview(), mark.cview(), r, min_w, min_h, p);
+  }
+};
+
+TEST(FrontGhost, AVacatedPlaceIsJudgedOverAPersonsSizeAroundWhatIsLeft) {
+  const Vacated v(40, 22, 28, 20, 30);
+  EXPECT_TRUE(v.test()) << "a 6 x 10 remnant in a 30 x 40 window of dropped pixels, 40 % of them behind";
+  EXPECT_FALSE(v.test({}, 0, 0)) << "the remnant's own box is all kept: nothing to judge it by";
+  GhostParams off;
+  off.vacated_max_kept_pct = 0;
+  EXPECT_FALSE(v.test(off));
+  GhostParams disabled;
+  disabled.enabled = false;
+  EXPECT_FALSE(v.test(disabled));
+}
+
+TEST(FrontGhost, APersonKeepsTheirDisparitiesAndAShadowLiesOnTheSurfaceNotBehind) {
+  EXPECT_FALSE(Vacated(40, 12, 38, 8, 42).test()) << "most of the window kept: a person (their edges dropped, some behind)";
+  EXPECT_FALSE(Vacated(5, 22, 28, 20, 30).test()) << "dropped, but hardly any behind: on the surface (a shadow)";
+  EXPECT_TRUE(Vacated(15, 22, 28, 20, 30).test()) << "15 % behind is enough";
+  GhostParams strict;
+  strict.vacated_min_behind_pct = 20;
+  EXPECT_FALSE(Vacated(15, 22, 28, 20, 30).test(strict));
+}
+
+TEST(FrontGhost, AVacatedPlaceNeedsEnoughJudgedPixels) {
+  Vacated v(40, 22, 35, 20, 30);
+  for (int y = 4; y < 44; ++y)
+    for (int x = 10; x < 40; ++x)
+      if (v.disp.at(x, y) == 0) v.mark.at(x, y) = kDepthKept;  // nothing dropped: only the remnant had a disparity
+  for (int x = 22; x < 35; ++x) v.mark.at(x, 21) = kDepthBehind, v.disp.at(x, 21) = 0;
+  EXPECT_FALSE(v.test()) << "what little had a disparity is mostly kept (a person with a row of mismatches)";
+  Img<std::uint16_t> none(kW, kH, 1, 0);
+  Img<std::uint8_t> behind(kW, kH, 1, kDepthKept);
+  for (int x = 22; x < 28; ++x) behind.at(x, 21) = kDepthBehind;
+  EXPECT_FALSE(is_vacated_place(none.cview(), v.bg_disp.cview(), behind.cview(), v.r, 30, 40, GhostParams{}))
+      << "only a few pixels, all behind: fewer than kVacatedMinSamples judged decide nothing";
 }
 
 }  // namespace
