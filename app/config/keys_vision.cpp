@@ -72,12 +72,14 @@ static const KeyDesc kVisionKeys[] = {
      "... frames in a row at the same place (a ghost stays put; a bright part of a walking person moves on), frames"},
     {"vision.ghost.max_chroma", KeyType::real, "0.9", 0, 8, nullptr,
      "... with the background's chromaticity: 8 x sum over channels of |I_c / sum I - B_c / sum B| at most this"},
-    {"vision.ghost.vacated_max_kept_pct", KeyType::integer, "30", 0, 100, nullptr,
+    {"vision.ghost.vacated_max_kept_pct", KeyType::integer, "20", 0, 100, nullptr,
      "a region at a place someone left who was learned into the background (they stood or lingered there while it learned) is no person either: at most this share of the disparities in its box survived the depth test, %, 0 = not tested (also vision.ghost.frames at one place; the background's disparity is then matched again)"},
     {"vision.ghost.vacated_min_behind_pct", KeyType::integer, "10", 0, 100, nullptr,
      "... and at least this share lay behind the learned background there (the surface the person hid), %"},
     {"vision.ghost.behind_px", KeyType::real, "0.375", 0, 16, nullptr,
      "... behind: farther than the learned background's disparity by more than this, px"},
+    {"vision.ghost.vacated_min_disparity_px", KeyType::real, "4", 0, 256, nullptr,
+     "... only for regions with at least this disparity: farther away a person stands too little in front of the surface behind, and someone standing or walking slowly there looks like a vacated place, px"},
 };
 
 std::span<const KeyDesc> vision_keys() { return kVisionKeys; }
@@ -129,6 +131,7 @@ bool apply_vision_keys(const Config& cfg, fw::PipelineConfig& out, std::string& 
   out.ghost.vacated_max_kept_pct = static_cast<int>(cfg.get_int("vision.ghost.vacated_max_kept_pct"));
   out.ghost.vacated_min_behind_pct = static_cast<int>(cfg.get_int("vision.ghost.vacated_min_behind_pct"));
   out.ghost.behind_q4 = static_cast<int>(std::lround(cfg.get_real("vision.ghost.behind_px") * 16));
+  out.ghost.vacated_min_disparity_q4 = static_cast<int>(std::lround(cfg.get_real("vision.ghost.vacated_min_disparity_px") * 16));
   return true;
 }
 

@@ -69,8 +69,9 @@ PixelBox vacated_window(const Region& r, int min_w_px, int min_h_px, int width, 
 bool is_vacated_place(ImageView<const std::uint16_t> disparity_q4, ImageView<const std::uint16_t> bg_disparity_q4,
                       ImageView<const std::uint8_t> drop_mask, const Region& r, int min_w_px, int min_h_px,
                       const GhostParams& p) {
-  if (!p.enabled || p.vacated_max_kept_pct <= 0 || !disparity_q4.valid() || !bg_disparity_q4.valid() ||
-      !drop_mask.valid() || bg_disparity_q4.width != disparity_q4.width || bg_disparity_q4.height != disparity_q4.height ||
+  if (!p.enabled || p.vacated_max_kept_pct <= 0 || r.disparity_q8 < p.vacated_min_disparity_q4 * 16 ||
+      !disparity_q4.valid() || !bg_disparity_q4.valid() || !drop_mask.valid() ||
+      bg_disparity_q4.width != disparity_q4.width || bg_disparity_q4.height != disparity_q4.height ||
       drop_mask.width != disparity_q4.width || drop_mask.height != disparity_q4.height)
     return false;
   const PixelBox b = vacated_window(r, min_w_px, min_h_px, disparity_q4.width, disparity_q4.height);
@@ -112,7 +113,7 @@ bool GhostPlaces::confirm(const Region& r, int frames) {
     p.seen = true;
     p.misses = 0;
     ++p.frames;
-    p.u_q4 = r.cog_u_q4, p.v_q4 = r.cog_v_q4;
+    if (follow_) p.u_q4 = r.cog_u_q4, p.v_q4 = r.cog_v_q4;
     return p.frames >= frames;
   }
   if (!empty) return false;

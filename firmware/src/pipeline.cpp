@@ -30,6 +30,7 @@ class PipelineImpl {
   std::uint32_t vacated_places = 0;  // since init: of them, places someone left (is_vacated_place)
   std::uint32_t guided_cuts = 0;    // candidates cut between tracks (guided_split.hpp), since init
   GhostPlaces ghost_places;
+  GhostPlaces vacated_spots{false};  // the vacated places' own table: anchored where first seen
   Region regions[hc::cap::kMaxRegions];
   Measurement meas[hc::cap::kMaxMeasurements];
   int n_regions = 0, n_merged = 0, n_meas = 0;
@@ -59,7 +60,7 @@ void set_up_from_floor(const CountLineDef& l, LabelParams& lp) {
 // Regions that are the background surface lit again, or a place someone who was learned into the
 // background has left (ghost.hpp), seen so at one place for long enough, are dropped and their
 // pixels taken into both backgrounds. After a vacated place the background's disparity is matched
-// again on the next frame (it held the person's depth there).
+// again, full-frame, on the next frame (it held the person's depth there).
 void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
   // Vacated places found this frame, taken in after the loop (the depth test's record is read for
   // every region first). When full, a further one waits: its region is kept and judged next frame.
@@ -68,6 +69,7 @@ void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
   int vacated_d_px[kMaxVacated], n_vacated = 0;
   int kept = 0;
   p.ghost_places.begin_frame();
+  p.vacated_spots.begin_frame();
   for (int i = 0; i < p.n_regions; ++i) {
     const Region r = p.regions[i];
     if (r.n_px < p.cfg.label.min_region_px) {
@@ -77,11 +79,13 @@ void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
     // A person's size at the region's depth, px = mm * d / b.
     const auto px = [&](int mm) { return static_cast<int>(std::int64_t{mm} * r.disparity_q8 / std::max<std::int64_t>(1, p.geo.baseline_q8)); };
     const int win_w = px(p.cfg.ghost.vacated_width_mm), win_h = px(p.cfg.ghost.vacated_height_mm);
-    const bool vacated = n_vacated < kMaxVacated && is_vacated_place(p.disparity_q4.view(), p.bg_disparity_q4.view(),
-                                                                     p.depth_drop.view(), r, win_w, win_h, p.cfg.ghost);
-    if ((vacated || is_revealed_surface(in.left, p.bg_left.background(), p.disparity_q4.view(),
-                                        p.bg_disparity_q4.view(), r, p.cfg.ghost)) &&
-        p.ghost_places.confirm(r, p.cfg.ghost.frames)) {
+    const bool vacated = n_vacated < kMaxVacated &&
+                         is_vacated_place(p.disparity_q4.view(), p.bg_disparity_q4.view(), p.depth_drop.view(), r,
+                                          win_w, win_h, p.cfg.ghost) &&
+                         p.vacated_spots.confirm(r, p.cfg.ghost.frames);
+    if (vacated || (is_revealed_surface(in.left, p.bg_left.background(), p.disparity_q4.view(), p.bg_disparity_q4.view(),
+                                        r, p.cfg.ghost) &&
+                    p.ghost_places.confirm(r, p.cfg.ghost.frames))) {
       p.bg_left.absorb(in.left, p.mask_left.view(), r.min_u, r.min_v, r.max_u, r.max_v);
       const int d_px = (r.disparity_q8 + 128) >> 8;  // the same patch in the right image
       if (vacated) {
@@ -96,6 +100,7 @@ void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
     p.regions[kept++] = r;
   }
   p.ghost_places.end_frame();
+  p.vacated_spots.end_frame();
   p.n_regions = kept;
   // The place around each: in the left image the window's foreground that the depth test dropped
   // or that has no disparity (what kept a disparity there is somebody else, passing); in the right
@@ -115,7 +120,7 @@ void drop_ghost_regions(PipelineImpl& p, const FrameIn& in) {
     const int pad = std::max(1, (d_px * p.cfg.ghost.surface_pct + 99) / 100);
     p.bg_right.absorb(in.right, p.mask_right.view(), b.x0 - d_px - pad, b.y0, b.x1 - d_px + 1, b.y1);
     ++p.vacated_places;
-    p.bg_disparity_valid = false;  // matched again at the start of the next frame
+    p.bg_disparity_valid = false;  // matched again, full-frame, at the start of the next frame
   }
 }
 }  // namespace
@@ -204,6 +209,7 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
   if (out.background_learning) {
     p.bg_disparity_valid = false;
     p.ghost_places.clear();  // places judged against the old background mean nothing now
+    p.vacated_spots.clear();
   }
   if (vision && p.cfg.bg_depth.enabled && !p.bg_disparity_valid) {
     // Learning has just ended: match the learned backgrounds full-frame once (a slow frame, rare).

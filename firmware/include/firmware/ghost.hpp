@@ -36,9 +36,10 @@ struct GhostParams {
   int tolerance_q4 = 16;      // the region's pixels: disparity within this of the region's
   int frames = 8;             // judged so at the same place (centre within kGhostMovePx) on this many frames
   // The vacated place (is_vacated_place below); vacated_max_kept_pct 0 = not tested.
-  int vacated_max_kept_pct = 30;   // at most this share of the box's disparities survived the depth test, %
+  int vacated_max_kept_pct = 20;   // at most this share of the box's disparities survived the depth test, %
   int vacated_min_behind_pct = 10;  // ... and at least this share lay behind the learned background, %
   int behind_q4 = 6;                // "behind": farther than the background's disparity by more than this, 1/16 px
+  int vacated_min_disparity_q4 = 64;  // only regions with at least this disparity (4 px; beyond, people look vacated), 1/16 px
   int vacated_width_mm = 800, vacated_height_mm = 1800;  // the place judged: at least a person's size (below)
 };
 inline constexpr int kGhostMovePx = 2;
@@ -64,13 +65,15 @@ bool is_revealed_surface(ImageView<const std::uint8_t> frame, ImageView<const st
 // Judged over the region's box, grown about its centre to at least min_w_px x min_h_px (a
 // person's size at the region's depth: what is left of a vacated place can be a compact blob of a
 // few dozen pixels, all of them kept, inside a silhouette of dropped ones), with the depth test's
-// per-pixel record (bg_depth.hpp; only pixels that had a disparity count): a vacated
-// place has few disparities that survived the test (15-18 % measured on such ghosts, at most
-// 28 %) and many behind the learned background (14-24 %, at least 14 %); a person, even one
-// standing still, keeps most (84-97 % on average at 4-16 m, about 60 % at 16-20 m where a person
-// stands little in front of the wall) and has few behind (under 6 % on average). Its pixels are
-// then taken into both backgrounds (the region's box, and the window's dropped pixels: the place
-// itself, not a passer-by), and the background's disparity is matched again, so that
+// per-pixel record (bg_depth.hpp; only pixels that had a disparity count): a vacated place has few
+// disparities that survived the test (0-29 % on the ghosts measured) and many behind the learned
+// background (12-100 %); a person, even one standing still, keeps most (84-97 % on average at
+// 4-16 m) and has few behind (under 6 % on average). Far away that fails: a person walking slowly
+// away at 16-19 m looked vacated (22-29 % kept, 11-24 % behind), so regions under
+// vacated_min_disparity_q4 are not judged, and the pipeline confirms vacated places in a table
+// that does not follow the region (GhostPlaces(false)). Its pixels are then taken into both
+// backgrounds (the region's box, and the window's dropped pixels and those without a disparity:
+// the place itself, not a passer-by), and the background's disparity is matched again, so that
 // people walking over the place later are judged against the surface that is really there.
 // drop_mask is drop_background_depth()'s record of this frame (kDepth*). The box is sampled as in
 // is_revealed_surface; fewer than kVacatedMinSamples judged pixels decide nothing. No allocation.
@@ -89,9 +92,12 @@ bool is_vacated_place(ImageView<const std::uint16_t> disparity_q4, ImageView<con
 // So a region is taken for a ghost only after passing the test on GhostParams::frames frames at the same
 // place (at most kGhostMaxMisses frames in a row without).
 // Fixed table of kCapacity places; when full a new place is not remembered (judged again next frame).
+// With follow = false a place stays where it was first seen (a vacated place does not move at all;
+// someone far away walking slowly moves less than kGhostMovePx a frame, but not over `frames`).
 class GhostPlaces {
  public:
   static constexpr int kCapacity = 16;
+  explicit GhostPlaces(bool follow = true) : follow_(follow) {}
   void begin_frame();
   // Region r passed is_revealed_surface() this frame: true once it has at one place for `frames` frames.
   bool confirm(const Region& r, int frames);
@@ -106,6 +112,7 @@ class GhostPlaces {
     bool seen = false;
   };
   Place places_[kCapacity];
+  bool follow_ = true;
 };
 
 }  // namespace hc::fw

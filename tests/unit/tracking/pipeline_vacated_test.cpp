@@ -12,11 +12,11 @@ namespace hc::fw {
 namespace {
 
 // A wall at disparity 8. While the background learns, an object (a person standing there) covers
-// x 20..109, y 30..89 at disparity 16. When it has gone, the wall shows through above row 78 (behind
-// what was learned), and below it a strip of floor at disparity 17 (where the feet stood: about the
+// x 20..109, y 30..89 at disparity 16. When it has gone, the wall shows through, behind what was
+// learned, and below row 82 a strip of floor at disparity 17 (where the feet stood: about the
 // learned object's own depth, so the depth test keeps it, as it keeps the matcher's noise there).
 constexpr int kW = 160, kH = 120, kWallD = 8, kObjD = 16, kFloorD = 17;
-constexpr int kObjX0 = 20, kObjX1 = 110, kObjY0 = 30, kObjY1 = 90, kFloorY0 = 78;
+constexpr int kObjX0 = 20, kObjX1 = 110, kObjY0 = 30, kObjY1 = 90, kFloorY0 = 82;
 
 struct Rig {
   std::vector<std::uint8_t> wall = std::vector<std::uint8_t>((kW + 64) * kH), obj = wall, floor = wall;

@@ -197,6 +197,46 @@ TEST(FrontGhost, APersonKeepsTheirDisparitiesAndAShadowLiesOnTheSurfaceNotBehind
   EXPECT_FALSE(Vacated(15, 22, 28, 20, 30).test(strict));
 }
 
+TEST(FrontGhost, AnAnchoredPlaceDoesNotFollowASlowWalker) {
+  // Someone far away walking slowly: 0.5 px a frame, under kGhostMovePx. A following place keeps up
+  // with them (the lit-shadow test relies on its other conditions); an anchored one (the vacated
+  // places' table) loses them once they are kGhostMovePx from where it first saw them.
+  Region r;
+  r.cog_v_q4 = 40 * 16;
+  GhostPlaces follows, anchored(false);
+  bool followed = false, anchored_confirmed = false;
+  for (int f = 0; f < 8; ++f) {
+    r.cog_u_q4 = 200 * 16 + f * 8;
+    follows.begin_frame();
+    anchored.begin_frame();
+    followed = follows.confirm(r, 8);
+    anchored_confirmed = anchored_confirmed || anchored.confirm(r, 8);
+    follows.end_frame();
+    anchored.end_frame();
+  }
+  EXPECT_TRUE(followed);
+  EXPECT_FALSE(anchored_confirmed);
+  // Standing still, or jittering within kGhostMovePx of where it was first seen, it confirms.
+  GhostPlaces still(false);
+  bool confirmed = false;
+  for (int f = 0; f < 8; ++f) {
+    r.cog_u_q4 = 200 * 16 + (f % 2 ? 16 : -16);  // first seen at -1 px, then +1, -1, ...
+    still.begin_frame();
+    confirmed = still.confirm(r, 8);
+    still.end_frame();
+  }
+  EXPECT_TRUE(confirmed);
+}
+
+TEST(FrontGhost, AVacatedPlaceIsNotJudgedFarAway) {
+  Vacated v(40, 22, 28, 20, 30);
+  GhostParams p;
+  EXPECT_EQ(p.vacated_min_disparity_q4, 64);
+  EXPECT_TRUE(v.test(p)) << "the remnant at 5.25 px";
+  p.vacated_min_disparity_q4 = 85;  // 5.3 px
+  EXPECT_FALSE(v.test(p)) << "beyond the range: a far person standing or walking slowly looks the same";
+}
+
 TEST(FrontGhost, AVacatedPlaceNeedsEnoughJudgedPixels) {
   Vacated v(40, 22, 35, 20, 30);
   for (int y = 4; y < 44; ++y)
