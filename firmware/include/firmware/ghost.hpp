@@ -35,14 +35,16 @@ struct GhostParams {
   int min_known_pct = 50;     // at least this share of the pixels has a background disparity
   int tolerance_q4 = 16;      // the region's pixels: disparity within this of the region's
   int frames = 8;             // judged so at the same place (centre within kGhostMovePx) on this many frames
-  // The vacated place (is_vacated_place below); vacated_max_kept_pct 0 = not tested.
-  int vacated_max_kept_pct = 20;   // at most this share of the box's disparities survived the depth test, %
+  // The vacated place (is_vacated_place below); vacated_max_kept_pct 0 = not tested, the default
+  // (kVacatedMaxKeptPctOn turns it on; why it is off: docs/accuracy.md, session 24).
+  int vacated_max_kept_pct = 0;     // at most this share of the box's disparities survived the depth test, %
   int vacated_min_behind_pct = 10;  // ... and at least this share lay behind the learned background, %
   int behind_q4 = 6;                // "behind": farther than the background's disparity by more than this, 1/16 px
   int vacated_min_disparity_q4 = 64;  // only regions with at least this disparity (4 px; beyond, people look vacated), 1/16 px
   int vacated_width_mm = 800, vacated_height_mm = 1800;  // the place judged: at least a person's size (below)
 };
 inline constexpr int kGhostMovePx = 2;
+inline constexpr int kVacatedMaxKeptPctOn = 20;  // the setting measured in session 24
 inline constexpr int kGhostMaxMisses = 3;  // a place not passing the test this many frames in a row is forgotten
 
 // True when region r of the left image is a revealed background surface (above). frame and

@@ -60,7 +60,7 @@ PipelineConfig config(bool vacated) {
   c.fps = 30;
   c.max_disparity = 32;
   c.shadow.enabled = false;
-  if (!vacated) c.ghost.vacated_max_kept_pct = 0;
+  c.ghost.vacated_max_kept_pct = vacated ? kVacatedMaxKeptPctOn : 0;  // off by default
   return c;
 }
 

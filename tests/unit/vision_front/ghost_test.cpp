@@ -144,6 +144,13 @@ TEST(FrontGhost, AbsorbTakesTheBoxsForegroundIntoTheBackgroundAtOnce) {
   EXPECT_EQ(fg_in_patch(), 0) << "background from the next frame on";
 }
 
+// The vacated-place test switched on, at the setting measured (it is off by default).
+GhostParams on() {
+  GhostParams p;
+  p.vacated_max_kept_pct = kVacatedMaxKeptPctOn;
+  return p;
+}
+
 // A vacated place (ghost.hpp): the background learned a person at 5 px over x 10..39, y 4..43 in
 // front of a wall at 4 px. The depth test's record of this frame: `behind_pct` % of those pixels lay
 // on the wall (dropped, behind the learned person), the rest on the learned person's own depth
@@ -171,7 +178,7 @@ struct Vacated {
     r.disparity_q8 = 84 * 16;
   }
   // The window: at least 30 x 40 px (a person's size at this depth, as the pipeline passes it).
-  bool test(const GhostParams& p = {}, int min_w = 30, int min_h = 40) const {
+  bool test(const GhostParams& p = on(), int min_w = 30, int min_h = 40) const {
     return is_vacated_place(disp.cview(), bg_disp.cview(), mark.cview(), r, min_w, min_h, p);
   }
 };
@@ -179,11 +186,9 @@ struct Vacated {
 TEST(FrontGhost, AVacatedPlaceIsJudgedOverAPersonsSizeAroundWhatIsLeft) {
   const Vacated v(40, 22, 28, 20, 30);
   EXPECT_TRUE(v.test()) << "a 6 x 10 remnant in a 30 x 40 window of dropped pixels, 40 % of them behind";
-  EXPECT_FALSE(v.test({}, 0, 0)) << "the remnant's own box is all kept: nothing to judge it by";
-  GhostParams off;
-  off.vacated_max_kept_pct = 0;
-  EXPECT_FALSE(v.test(off));
-  GhostParams disabled;
+  EXPECT_FALSE(v.test(on(), 0, 0)) << "the remnant's own box is all kept: nothing to judge it by";
+  EXPECT_FALSE(v.test(GhostParams{})) << "off by default";
+  GhostParams disabled = on();
   disabled.enabled = false;
   EXPECT_FALSE(v.test(disabled));
 }
@@ -192,7 +197,7 @@ TEST(FrontGhost, APersonKeepsTheirDisparitiesAndAShadowLiesOnTheSurfaceNotBehind
   EXPECT_FALSE(Vacated(40, 12, 38, 8, 42).test()) << "most of the window kept: a person (their edges dropped, some behind)";
   EXPECT_FALSE(Vacated(5, 22, 28, 20, 30).test()) << "dropped, but hardly any behind: on the surface (a shadow)";
   EXPECT_TRUE(Vacated(15, 22, 28, 20, 30).test()) << "15 % behind is enough";
-  GhostParams strict;
+  GhostParams strict = on();
   strict.vacated_min_behind_pct = 20;
   EXPECT_FALSE(Vacated(15, 22, 28, 20, 30).test(strict));
 }
@@ -230,7 +235,7 @@ TEST(FrontGhost, AnAnchoredPlaceDoesNotFollowASlowWalker) {
 
 TEST(FrontGhost, AVacatedPlaceIsNotJudgedFarAway) {
   Vacated v(40, 22, 28, 20, 30);
-  GhostParams p;
+  GhostParams p = on();
   EXPECT_EQ(p.vacated_min_disparity_q4, 64);
   EXPECT_TRUE(v.test(p)) << "the remnant at 5.25 px";
   p.vacated_min_disparity_q4 = 85;  // 5.3 px
@@ -247,7 +252,7 @@ TEST(FrontGhost, AVacatedPlaceNeedsEnoughJudgedPixels) {
   Img<std::uint16_t> none(kW, kH, 1, 0);
   Img<std::uint8_t> behind(kW, kH, 1, kDepthKept);
   for (int x = 22; x < 28; ++x) behind.at(x, 21) = kDepthBehind;
-  EXPECT_FALSE(is_vacated_place(none.cview(), v.bg_disp.cview(), behind.cview(), v.r, 30, 40, GhostParams{}))
+  EXPECT_FALSE(is_vacated_place(none.cview(), v.bg_disp.cview(), behind.cview(), v.r, 30, 40, on()))
       << "only a few pixels, all behind: fewer than kVacatedMinSamples judged decide nothing";
 }
 
