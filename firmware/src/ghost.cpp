@@ -1,10 +1,10 @@
-// firmware/src/ghost.cpp — the revealed-surface test of ghost.hpp, on sums over a region's pixels.
+// firmware/src/ghost.cpp — the ghost tests of ghost.hpp (a learned shadow gone, a vacated place), on samples of a region's box.
 #include "firmware/ghost.hpp"
-
-#include "firmware/bg_depth.hpp"
 
 #include <algorithm>
 #include <cstdlib>
+
+#include "firmware/bg_depth.hpp"
 
 namespace hc::fw {
 

@@ -232,8 +232,11 @@ void Pipeline::step(const FrameIn& in, PipelineOutput& out, std::uint64_t (*now_
     else
       refine_subpixel(p.gray_left.view(), p.gray_right.view(), p.disparity_q4.view(), p.cfg.subpixel);
     if (p.cfg.bg_depth.enabled)
-      p.bg_depth_dropped = drop_background_depth(p.disparity_q4.view(), p.bg_disparity_q4.view(), p.cfg.bg_depth,
-                                                 p.depth_drop.view(), p.cfg.ghost.behind_q4);
+      // The per-pixel record only when the vacated-place test will read it (ghost.hpp).
+      p.bg_depth_dropped = drop_background_depth(
+          p.disparity_q4.view(), p.bg_disparity_q4.view(), p.cfg.bg_depth,
+          p.cfg.ghost.enabled && p.cfg.ghost.vacated_max_kept_pct > 0 ? p.depth_drop.view() : ImageView<std::uint8_t>{},
+          p.cfg.ghost.behind_q4);
   }
   const std::uint64_t t3 = now();
   if (vision) {

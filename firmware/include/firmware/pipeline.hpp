@@ -112,8 +112,8 @@ struct PipelineDiagnostics {
   std::uint32_t handovers = 0;          // since init: line sides handed to a new track (ID switch)
   std::uint32_t reidentified = 0;       // since init: new tracks that took the id of one given up nearby
   std::uint32_t pending_dropped = 0;    // since init: crossings made while predicted only, never confirmed
-  std::uint32_t ghost_regions = 0;      // since init: ghost regions absorbed (ghost.hpp): the background lit again, or
-  std::uint32_t vacated_places = 0;     // ... of them, since init: places left by someone learned into the background
+  std::uint32_t ghost_regions = 0;      // since init: ghost regions absorbed (ghost.hpp), both kinds
+  std::uint32_t vacated_places = 0;     // since init: of them, places left by someone learned into the background
   std::uint32_t guided_cuts = 0;        // since init: candidates cut between the tracks inside them (guided_split.hpp)
 };
 

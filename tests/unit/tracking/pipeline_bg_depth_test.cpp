@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "firmware/pipeline.hpp"
+#include "grey_rig_config.hpp"
 
 namespace hc::fw {
 namespace {
@@ -41,17 +42,7 @@ struct Rig {
 };
 
 PipelineConfig config(bool bg_depth) {
-  PipelineConfig c;
-  c.width = kW;
-  c.height = kH;
-  c.channels = 1;
-  c.focal_px = 200;
-  c.cx_px = kW / 2.0;
-  c.cy_px = kH / 2.0;
-  c.baseline_mm = 120;
-  c.fps = 30;
-  c.max_disparity = 32;
-  c.shadow.enabled = false;  // the shadow is left to the depth test
+  PipelineConfig c = test::grey_rig_config(kW, kH);  // shadow detection off: the shadow is left to the depth test
   c.bg_depth.enabled = bg_depth;
   return c;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "firmware/pipeline.hpp"
+#include "grey_rig_config.hpp"
 
 namespace hc::fw {
 namespace {
@@ -49,17 +50,7 @@ struct Rig {
 };
 
 PipelineConfig config(bool vacated) {
-  PipelineConfig c;
-  c.width = kW;
-  c.height = kH;
-  c.channels = 1;
-  c.focal_px = 200;
-  c.cx_px = kW / 2.0;
-  c.cy_px = kH / 2.0;
-  c.baseline_mm = 120;
-  c.fps = 30;
-  c.max_disparity = 32;
-  c.shadow.enabled = false;
+  PipelineConfig c = test::grey_rig_config(kW, kH);
   c.ghost.vacated_max_kept_pct = vacated ? kVacatedMaxKeptPctOn : 0;  // off by default
   return c;
 }
