@@ -112,4 +112,51 @@ TEST(PipelineWorstCase, ChessboardAndOverfullTrackTableAllocateNothing) {
   EXPECT_GT(pipe->diagnostics().track_table_full, table_full_before);
 }
 
+// A place left by something learned into the background, taken back with the vacated-place test
+// switched on (ghost.hpp): absorbing it and matching the background again on the next frame
+// allocate nothing either. A textured wall at disparity 8; learned with an object at 16 over
+// x 200..329, y 150..329; then the wall shows through, with a floor strip at 17 along its foot.
+TEST(PipelineWorstCase, AVacatedPlaceTakenBackAllocatesNothing) {
+  hc::fw::PipelineConfig c = worst_config();
+  c.ghost.vacated_max_kept_pct = hc::fw::kVacatedMaxKeptPctOn;
+  auto pipe = std::make_unique<hc::fw::Pipeline>();
+  ASSERT_EQ(pipe->init(c), hc::fw::PipelineStatus::ok);
+  auto out = std::make_unique<hc::fw::PipelineOutput>();
+  std::vector<std::uint8_t> l(static_cast<std::size_t>(kW) * kH * 3), r(l.size());
+  hc::fw::FrameIn in;
+  in.left = {l.data(), kW, kH, kW * 3, 3};
+  in.right = {r.data(), kW, kH, kW * 3, 3};
+  const auto scene = [&](bool learned) {
+    const auto t = [](int x, int y, int k) {
+      const std::uint32_t h = (static_cast<std::uint32_t>(x) * 73856093u) ^ (static_cast<std::uint32_t>(y) * 19349663u) ^
+                              (static_cast<std::uint32_t>(k) * 83492791u);
+      return static_cast<std::uint8_t>(40 + (h >> 7) % 180);
+    };
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        const bool rows = y >= 150 && y < 330, strip = y >= 310 && y < 330;
+        std::uint8_t lv = t(x, y, 0), rv = t(x + 8, y, 0);
+        if (rows && learned) {
+          if (x >= 200 && x < 330) lv = t(x, y, 1);
+          if (x + 16 >= 200 && x + 16 < 330) rv = t(x + 16, y, 1);
+        } else if (strip) {
+          if (x >= 200 && x < 330) lv = t(x, y, 2);
+          if (x + 17 >= 200 && x + 17 < 330) rv = t(x + 17, y, 2);
+        }
+        for (int ch = 0; ch < 3; ++ch) {
+          l[(static_cast<std::size_t>(y) * kW + x) * 3 + ch] = lv;
+          r[(static_cast<std::size_t>(y) * kW + x) * 3 + ch] = rv;
+        }
+      }
+  };
+  scene(true);
+  for (int i = 0; i < 8; ++i) pipe->step(in, *out);
+  ASSERT_FALSE(out->background_learning);
+  scene(false);
+  arm_allocation_counter();
+  for (int i = 0; i < 30; ++i) pipe->step(in, *out);
+  EXPECT_EQ(disarm_allocation_counter(), 0u);
+  EXPECT_GE(pipe->diagnostics().vacated_places, 1u) << "the place was not taken back: the test proved nothing";
+}
+
 }  // namespace
