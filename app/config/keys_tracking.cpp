@@ -39,6 +39,8 @@ static const KeyDesc kTrackingKeys[] = {
      "tracks predicted only for more frames than this do not guide a cut, frames"},
     {"vision.label.min_height_mm", KeyType::integer, "600", 0, 5000, nullptr,
      "smallest height of a person region (image box at its depth, foreshortened by the tilt: a 1 m child ~850), mm"},
+    {"vision.label.cut_min_height_mm", KeyType::integer, "450", 0, 5000, nullptr,
+     "smallest height of a region whose box reaches the top or bottom rows the matcher sees (within its window radius of the image border): a person the border cuts shows only part of their height, mm"},
     {"vision.label.max_height_mm", KeyType::integer, "2300", 0, 10000, nullptr,
      "largest 3D height of a person region, mm"},
     {"vision.label.min_width_mm", KeyType::integer, "150", 0, 5000, nullptr,
@@ -185,6 +187,7 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   out.guided.min_separation_mm = as_int(cfg, "vision.track.guided_min_separation_mm");
   out.guided.max_misses = as_int(cfg, "vision.track.guided_max_misses");
   lp.min_height_mm = as_int(cfg, "vision.label.min_height_mm");
+  lp.cut_min_height_mm = as_int(cfg, "vision.label.cut_min_height_mm");
   lp.max_height_mm = as_int(cfg, "vision.label.max_height_mm");
   lp.min_width_mm = as_int(cfg, "vision.label.min_width_mm");
   lp.max_width_mm = as_int(cfg, "vision.label.max_width_mm");

@@ -564,7 +564,8 @@ bool measure_region(const StereoGeometry& g, const LabelParams& p, const Region&
   m.height_mm = pixels_to_mm_q8(g, r.max_v - r.min_v + 1, r.disparity_q8);
   std::int32_t tx, tz;
   measure_point_q8(g, r.cog_u_q4, r.min_v * 16, r.disparity_q8, tx, m.top_y_mm, tz);
-  if (m.height_mm < p.min_height_mm || m.height_mm > p.max_height_mm) return false;
+  const bool cut = p.image_height > 0 && (r.min_v <= p.border_rows || r.max_v >= p.image_height - 1 - p.border_rows);
+  if (m.height_mm < (cut ? p.cut_min_height_mm : p.min_height_mm) || m.height_mm > p.max_height_mm) return false;
   return m.width_mm >= p.min_width_mm && m.width_mm <= p.max_width_mm;
 }
 

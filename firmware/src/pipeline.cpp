@@ -142,6 +142,8 @@ PipelineStatus Pipeline::init(const PipelineConfig& cfg) {
     for (int k = 0; k < 3; ++k) p.cfg.track.up_q12[k] = p.cfg.label.up_q12[k];
     set_floor_forward(p.cfg.label.up_q12, p.cfg.split);
   }
+  p.cfg.label.image_height = cfg.height;
+  p.cfg.label.border_rows = p.cfg.stereo.block_radius;
   if (cfg.bg_depth_max_range_mm > 0)  // disparity of the farthest background the depth test judges
     p.cfg.bg_depth.min_background_q4 =
         static_cast<int>(std::lround(16.0 * cfg.focal_px * cfg.baseline_mm / cfg.bg_depth_max_range_mm));

@@ -27,6 +27,12 @@ struct LabelParams {
   // the lower bounds are 600 / 150 mm (who is counted is each line's min_height_mm, on the head).
   int min_height_mm = 600, max_height_mm = 2300;
   int min_width_mm = 150, max_width_mm = 1500;
+  // A region whose box reaches the top or bottom rows the matcher sees (border_rows from the edge)
+  // may be a person the border cuts: its box height is only what is in view (head and shoulders of
+  // someone near the camera), so it is held to this lower bound instead of min_height_mm.
+  int cut_min_height_mm = 450;
+  int image_height = 0;            // rows of the image, for the test above (0 = unknown: never cut)
+  int border_rows = 0;             // rows at the top and bottom the matcher cannot reach (its window radius)
 };
 
 // One connected region of the disparity image (image coordinates, 1/16 px where marked).

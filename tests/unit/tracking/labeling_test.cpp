@@ -215,6 +215,41 @@ TEST(TrackMeasure, SmallPeopleAreCandidatesShadowStripsAreNot) {
   EXPECT_EQ(measure_regions(g, old, again, 1, m, 4, nullptr), 0);
 }
 
+// A person near the camera whose legs are below the image (the bottom rows the matcher can reach
+// end at height - 1 - block_radius): only head and shoulders, 500 mm of height, are in view. Held to
+// min_height_mm (600) they are not a candidate; a region whose box reaches the border rows is held
+// to cut_min_height_mm instead. The same 500 mm region in mid-image stays out (a bag, a low shadow).
+TEST(TrackMeasure, APersonCutByTheBottomBorderIsHeldToTheCutHeight) {
+  const StereoGeometry g = StereoGeometry::make(120, 400, 320, 240);
+  LabelParams p;
+  p.cut_min_height_mm = 450;
+  p.image_height = 480;
+  p.border_rows = 5;
+  Region cut, mid;
+  cut.disparity_q8 = mid.disparity_q8 = 16 * 256;  // z = 3000 mm, 1 px = 7.5 mm
+  cut.min_u = 100, cut.max_u = 159, cut.min_v = 408, cut.max_v = 474;  // 450 x 502 mm, to row 474
+  mid = cut;
+  mid.min_v = 200, mid.max_v = 266;
+  cut.n_px = mid.n_px = 2000;
+  cut.cog_u_q4 = mid.cog_u_q4 = 130 * 16;
+  cut.cog_v_q4 = 440 * 16, mid.cog_v_q4 = 233 * 16;
+  Measurement m[2];
+  Region a[] = {cut};
+  ASSERT_EQ(measure_regions(g, p, a, 1, m, 2, nullptr), 1) << "cut by the border: held to 450 mm";
+  EXPECT_NEAR(m[0].height_mm, 502, 2);
+  Region b[] = {mid};
+  EXPECT_EQ(measure_regions(g, p, b, 1, m, 2, nullptr), 0) << "in mid-image: held to 600 mm";
+  LabelParams unknown = p;
+  unknown.image_height = 0;
+  Region c[] = {cut};
+  EXPECT_EQ(measure_regions(g, unknown, c, 1, m, 2, nullptr), 0) << "image height unknown: never cut";
+  Region top = mid;
+  top.min_v = 5, top.max_v = 71;
+  top.cog_v_q4 = 38 * 16;
+  Region d[] = {top};
+  EXPECT_EQ(measure_regions(g, p, d, 1, m, 2, nullptr), 1) << "the top border cuts too";
+}
+
 // The labeler against a plain flood fill (8-neighbours join when both have a disparity within
 // disparity_step_q4 of each other; regions in the order of their first pixel) on speckled images of
 // odd sizes: the row-flag scan (labeling.cpp) must give the same regions as the definition.
