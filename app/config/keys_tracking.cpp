@@ -191,7 +191,8 @@ bool apply_tracking_keys(const Config& cfg, fw::PipelineConfig& out, std::string
   lp.max_height_mm = as_int(cfg, "vision.label.max_height_mm");
   lp.min_width_mm = as_int(cfg, "vision.label.min_width_mm");
   lp.max_width_mm = as_int(cfg, "vision.label.max_width_mm");
-  if (lp.min_height_mm > lp.max_height_mm || lp.min_width_mm > lp.max_width_mm) {
+  if (lp.min_height_mm > lp.max_height_mm || lp.cut_min_height_mm > lp.max_height_mm ||
+      lp.min_width_mm > lp.max_width_mm) {
     err = "vision.label: a minimum size exceeds its maximum";
     return false;
   }

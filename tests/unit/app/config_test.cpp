@@ -3,6 +3,7 @@
 
 #include "cli.hpp"
 #include "config/config.hpp"
+#include "pipeline_config.hpp"
 
 namespace hc::app {
 namespace {
@@ -135,6 +136,25 @@ TEST(Config, ShippedBoardsLoad) {
     std::string err;
     EXPECT_TRUE(load_layered_config(std::string(HC_SOURCE_DIR) + "/board/" + b, "", {}, c, err)) << b << ": " << err;
   }
+}
+
+// Size bounds that no region can meet are a configuration error, not a silent "nobody is a person".
+TEST(Config, ALabelMinimumAboveItsMaximumIsAnError) {
+  for (const char* bad : {"vision.label.min_height_mm=2400", "vision.label.cut_min_height_mm=2400",
+                          "vision.label.min_width_mm=1600"}) {
+    Config c;
+    std::string err;
+    ASSERT_TRUE(load_layered_config(std::string(HC_SOURCE_DIR) + "/board/host-sim", "", {bad}, c, err)) << err;
+    fw::PipelineConfig pc;
+    EXPECT_FALSE(apply_tracking_keys(c, pc, err)) << bad;
+    EXPECT_NE(err.find("vision.label"), std::string::npos) << err;
+  }
+  Config ok;
+  std::string err;
+  ASSERT_TRUE(load_layered_config(std::string(HC_SOURCE_DIR) + "/board/host-sim", "", {}, ok, err)) << err;
+  fw::PipelineConfig pc;
+  EXPECT_TRUE(apply_tracking_keys(ok, pc, err)) << err;
+  EXPECT_EQ(pc.label.cut_min_height_mm, 450);
 }
 
 TEST(Config, FullSchemaHasNoDuplicateKeys) {
